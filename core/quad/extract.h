@@ -1,0 +1,27 @@
+#pragma once
+// Paper §6 / ALGORITHM.md §8: uniform subdivision of every chart into s x s
+// quads, shared sides and corners created once (watertight), points on the
+// input surface, output in input units.
+#include "core/common/context.h"
+#include "core/mesh/surface.h"
+#include "core/msc/quasi_dual.h"
+#include "core/param/chart_param.h"
+
+namespace wq {
+
+struct QuadOptions {
+  int subdivision = 1;  // s: quads per chart side
+};
+
+struct QuadResult {
+  QuadMesh mesh;  // input units
+  // Per output vertex: the mesh face it lies on, for the report's distances.
+  std::vector<int> vertex_face;
+  std::vector<int> quad_chart;  // per quad
+};
+
+QuadResult extract_quads(const Surface& surface, const FieldResult& fields,
+                         const ChartParameterization& param, const QuadOptions& options,
+                         StageContext& ctx);
+
+}  // namespace wq

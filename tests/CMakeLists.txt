@@ -1,0 +1,47 @@
+# One gtest binary per folder, linking the library of the stage it tests.
+include(GoogleTest)
+find_package(GTest CONFIG REQUIRED)
+
+set(WAVEQUAD_SHARED_MESHES "${PROJECT_SOURCE_DIR}/../shared/meshes" CACHE PATH "The shared test meshes")
+set(WAVEQUAD_TEST_DATA "${CMAKE_CURRENT_SOURCE_DIR}/data")
+
+function(wavequad_test_dir dir lib)
+  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
+  if(NOT srcs)
+    return()
+  endif()
+  add_executable(test_${dir} ${srcs})
+  target_compile_options(test_${dir} PRIVATE ${WAVEQUAD_WARNINGS})
+  target_include_directories(test_${dir} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(test_${dir} PRIVATE
+    WAVEQUAD_SHARED_MESHES="${WAVEQUAD_SHARED_MESHES}"
+    WAVEQUAD_TEST_DATA="${WAVEQUAD_TEST_DATA}"
+    WAVEQUAD_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  target_link_libraries(test_${dir} PRIVATE ${lib} GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(test_${dir} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${dir} TIMEOUT 900)
+endfunction()
+
+wavequad_test_dir(mesh wavequad_mesh)
+wavequad_test_dir(field wavequad_field)
+wavequad_test_dir(wave wavequad_wave)
+wavequad_test_dir(msc wavequad_msc)
+wavequad_test_dir(param wavequad_param)
+wavequad_test_dir(quad wavequad_quad)
+wavequad_test_dir(report wavequad_report)
+wavequad_test_dir(pipeline wavequad_core)
+if(TARGET wavequad_server_lib)
+  wavequad_test_dir(service wavequad_server_lib)
+  wavequad_test_dir(queue wavequad_server_lib)
+endif()
+# The CLI tests run the built binaries.
+wavequad_test_dir(cli wavequad_core)
+if(TARGET test_cli)
+  add_dependencies(test_cli wavequad)
+endif()
+
+if(WAVEQUAD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()
+if(WAVEQUAD_FUZZ AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)
+  add_subdirectory(fuzz)
+endif()
