@@ -5,6 +5,8 @@
 #include <functional>
 #include <map>
 #include <optional>
+#include <stdexcept>
+#include <tuple>
 #include <string>
 #include <vector>
 
