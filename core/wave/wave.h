@@ -2,6 +2,8 @@
 // Paper §5 / ALGORITHM.md §5: the standing wave cos(theta) cos(phi) as four
 // unknowns per vertex, f = (cc, cs, sc, ss), by Gauss-Newton/LM on eq. 19
 // with the hard constraints of eqs. 20-21 eliminated.
+#include <cstdint>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -20,21 +22,86 @@ struct WaveOptions {
   double w_rank = 0.15;  // w2
   WaveInit init = WaveInit::Linear;
   WaveMethod method = WaveMethod::Direct;
-  int max_iterations = 200;
-  double relative_energy_tol = 1e-8;
-  double step_tol = 1e-7;
-  double initial_damping = 1e-4;
+  int max_iterations = 200;          // LM iterations (factorizations), accepted or not
+  double relative_energy_tol = 1e-8;  // stop when an accepted step lowers E by less
+  double step_tol = 1e-7;             // stop when max |delta| is below
+  double absolute_energy_tol = 1e-22;  // stop when E is below (exact solutions)
+  double initial_damping = 1e-4;      // lambda of the first LM step
+  double damping_decrease = 3.0;      // lambda /= this after an accepted step
+  double damping_increase = 4.0;      // lambda *= this after a rejected step
+  double max_damping = 1e12;          // give up improving beyond this lambda
+  // Linear initialization: inverse iterations for the smallest eigenvector
+  // of the PGP-style energy, and the shift that keeps the matrix definite
+  // (relative to trace(A)/trace(M)).
   int init_inverse_iterations = 30;
-  unsigned seed = 1;
+  double init_eigen_tol = 1e-10;  // relative change of the Rayleigh quotient
+  double init_shift = 1e-6;
+  unsigned seed = 1;  // seed vertex (paper init) and the inverse iteration's start
 };
+
+// How a vertex is constrained. Features carry the direction they run along
+// in the vertex's own frame: along X_v the phase phi is constant on them
+// (sin phi = 0), along Y_v theta is.
+enum class WaveVertexKind : uint8_t { Free, FeatureAlongX, FeatureAlongY, FeatureMixed, Corner };
+
+// One edge of eq. 15-16 in its own frame: the phase increments from v0 to
+// v1 (alpha along X[e] over mu, beta along Y[e] over eta) and the matchings
+// kappa(v0,e), kappa(v1,e) with X_v = R90^kappa X[e].
+struct WaveEdge {
+  int v0 = -1, v1 = -1;
+  double alpha = 0, beta = 0;
+  int8_t k0 = 0, k1 = 0;
+};
+
+// Everything eq. 19 reads. The wave never looks at positions, only at edge
+// lengths through alpha/beta, so a test may build a problem on a mesh whose
+// geometry is not its embedding (a flat torus).
+struct WaveProblem {
+  int num_vertices = 0;
+  std::vector<WaveEdge> edges;
+  std::vector<WaveVertexKind> kind;  // per vertex
+  std::vector<double> vertex_area;   // barycentric area, the init's mass matrix
+};
+
+// Builds the problem from the refined mesh and its fields. `edge_length`
+// (per edge) overrides the lengths taken from positions; the vertex areas
+// follow from the lengths. Throws InvalidInput when the fields do not match
+// the mesh (sizes, non-positive or non-finite mu/eta), naming the edge.
+WaveProblem make_wave_problem(const TriMesh& mesh, const FieldResult& fields,
+                              const std::vector<double>& edge_length = {});
+
+// The terms of eq. 19 for a given f (the edge term is the sum over both
+// rows of every edge).
+struct WaveEnergy {
+  double edge = 0, norm = 0, rank = 0;
+  double total() const { return edge + norm + rank; }
+};
+WaveEnergy wave_energy(const WaveProblem& problem, const std::vector<Eigen::Vector4d>& f,
+                       double w_norm, double w_rank);
+// Per-vertex share of eq. 19: half of each edge row touching the vertex plus
+// its own normalization and rank terms; sums to the total.
+std::vector<double> wave_vertex_residual(const WaveProblem& problem,
+                                         const std::vector<Eigen::Vector4d>& f, double w_norm,
+                                         double w_rank);
 
 struct WaveResult {
   std::vector<Eigen::Vector4d> f;  // per vertex (cc, cs, sc, ss)
-  int iterations = 0;
-  double edge_energy = 0, norm_energy = 0, rank_energy = 0;
+  int iterations = 0;               // LM iterations of the final optimization
+  double edge_energy = 0, norm_energy = 0, rank_energy = 0;  // eq. 19 at f
   std::vector<double> vertex_residual;  // per vertex, for the dump
   double cc(int v) const { return f[v][0]; }
+
+  WaveInit init = WaveInit::Linear;
+  WaveMethod method = WaveMethod::Direct;
+  int accepted_steps = 0;
+  int init_iterations = 0;       // inverse iterations of the linear init
+  double init_energy = 0;        // eq. 19 right after the initialization
+  std::vector<double> energy_history;  // optimized energy after init and each accepted step
+  std::string stop_reason;
+  double energy() const { return edge_energy + norm_energy + rank_energy; }
 };
+
+WaveResult solve_wave(const WaveProblem& problem, const WaveOptions& options, StageContext& ctx);
 
 WaveResult solve_wave(const Surface& surface, const FieldResult& fields,
                       const WaveOptions& options, StageContext& ctx);
