@@ -139,7 +139,13 @@ RedisReply::RedisReply(redisReply* r) : r_(r) {}
 void RedisReply::Free::operator()(redisReply* r) const { freeReplyObject(r); }
 
 const RedisReply& RedisReply::check() const {
-  if (is_error()) throw RedisCommandError("Redis: " + value().string());
+  if (!is_error()) return *this;
+  std::string msg = value().string();
+  // A restarting server answers LOADING until its AOF is replayed: that is
+  // an outage to wait out, not a refused command.
+  for (const char* transient : {"LOADING", "MASTERDOWN", "TRYAGAIN"})
+    if (msg.rfind(transient, 0) == 0) throw RedisUnavailable("Redis: " + msg);
+  throw RedisCommandError("Redis: " + msg);
   return *this;
 }
 

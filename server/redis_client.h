@@ -76,7 +76,8 @@ class RedisReply {
   explicit RedisReply(redisReply* r);
   RedisValue value() const { return RedisValue(r_.get()); }
   bool is_error() const { return value().is_error(); }
-  // Throws RedisCommandError when this is an error reply; returns *this.
+  // Throws RedisCommandError when this is an error reply (RedisUnavailable
+  // for LOADING and other transient ones); returns *this.
   const RedisReply& check() const;
 
  private:
