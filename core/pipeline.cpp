@@ -1,1 +1,275 @@
 #include "core/pipeline.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "core/common/errors.h"
+#include "core/field/fields.h"
+#include "core/mesh/soup.h"
+#include "core/mesh/validate.h"
+#include "core/msc/quasi_dual.h"
+#include "core/param/chart_param.h"
+#include "core/quad/extract.h"
+#include "core/wave/wave.h"
+
+namespace wq {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Times one stage and records it in the report.
+class StageTimer {
+ public:
+  StageTimer(StageContext& ctx, wavequad::v1::Report& report, const char* name)
+      : ctx_(ctx), stage_(report.add_stages()), start_(Clock::now()) {
+    stage_->set_name(name);
+    ctx_.check_cancelled();
+    ctx_.begin_stage(name);
+  }
+  ~StageTimer() { stage_->set_seconds(std::chrono::duration<double>(Clock::now() - start_).count()); }
+  void figure(const std::string& key, double value) { (*stage_->mutable_figures())[key] = value; }
+  void done() { ctx_.progress(1.0, "done"); }
+
+ private:
+  StageContext& ctx_;
+  wavequad::v1::StageReport* stage_;
+  Clock::time_point start_;
+};
+
+double surface_area(const TriMesh& m) {
+  double a = 0;
+  for (auto f : m.faces()) {
+    auto he = m.halfedge_handle(f);
+    auto p0 = to_eigen(m.point(m.from_vertex_handle(he)));
+    auto p1 = to_eigen(m.point(m.to_vertex_handle(he)));
+    auto p2 = to_eigen(m.point(m.to_vertex_handle(m.next_halfedge_handle(he))));
+    a += 0.5 * (p1 - p0).cross(p2 - p0).norm();
+  }
+  return a;
+}
+
+double median_edge_length(const TriMesh& m) {
+  std::vector<double> l;
+  l.reserve(m.n_edges());
+  for (auto e : m.edges()) l.push_back(m.calc_edge_length(e));
+  if (l.empty()) return 0;
+  std::nth_element(l.begin(), l.begin() + l.size() / 2, l.end());
+  return l[l.size() / 2];
+}
+
+}  // namespace
+
+QuadSizing choose_sizing(const Surface& surface, const wavequad::v1::Constraints& constraints,
+                         const wavequad::v1::RemeshOptions& options, const SizingOptions& opt) {
+  QuadSizing s;
+  const auto& t = constraints.targets();
+  const double area = surface_area(surface.mesh);
+  const double scale = surface.to_unit.scale;
+  auto positive = [](double v, const char* what) {
+    if (!(v > 0) || !std::isfinite(v))
+      throw InvalidInput(std::string("constraints.targets.") + what + " must be a positive number, got " +
+                         std::to_string(v));
+    return v;
+  };
+  switch (t.target_case()) {
+    case wavequad::v1::Targets::kSize:
+      s.quad_x = s.quad_y = positive(t.size(), "size") * scale;
+      s.rule = "size";
+      break;
+    case wavequad::v1::Targets::kSizeXy:
+      s.quad_x = positive(t.size_xy().size_x(), "size_xy.size_x") * scale;
+      s.quad_y = positive(t.size_xy().size_y(), "size_xy.size_y") * scale;
+      s.rule = "size_xy";
+      break;
+    case wavequad::v1::Targets::kQuads: {
+      if (t.quads() == 0) throw InvalidInput("constraints.targets.quads must be at least 1");
+      s.quad_x = s.quad_y = std::sqrt(area / t.quads());
+      s.rule = "quads";
+      break;
+    }
+    default: {
+      const double n = std::clamp(double(surface.mesh.n_faces()) / opt.default_faces_per_quad,
+                                  opt.default_min_quads, opt.default_max_quads);
+      s.quad_x = s.quad_y = std::sqrt(area / n);
+      s.rule = "default";
+    }
+  }
+  const double smallest = std::min(s.quad_x, s.quad_y);
+  if (smallest < opt.min_quad_size)
+    throw InvalidInput("the requested quad size (" + std::to_string(smallest / scale) +
+                       " input units) is below the limit of " + std::to_string(opt.min_quad_size) +
+                       " of the bounding-box diagonal");
+  const double expected_quads = area / (s.quad_x * s.quad_y);
+  if (expected_quads > opt.max_quads)
+    throw LimitExceeded("the requested size asks for about " + std::to_string(int64_t(expected_quads)) +
+                        " quads; the limit is " + std::to_string(int64_t(opt.max_quads)));
+
+  if (options.subdivision() > 0) {
+    s.subdivision = int(options.subdivision());
+    s.subdivision_rule = "given";
+  } else {
+    // Smallest s whose chart side s*size holds k_s input edges after at most
+    // `auto_refinement` times refinement of the median edge (ALGORITHM.md 8a).
+    const double e = median_edge_length(surface.mesh);
+    const double need = opt.samples_per_chart_side * e / (smallest * opt.auto_refinement);
+    s.subdivision = std::clamp(int(std::ceil(need - 1e-9)), 1, opt.max_auto_subdivision);
+    s.subdivision_rule = "auto";
+  }
+  return s;
+}
+
+RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& constraints,
+                    const wavequad::v1::RemeshOptions& options, StageContext& ctx,
+                    const PipelineOptions& popt, PipelineArtifacts* artifacts) {
+  RemeshOutput out;
+  auto& report = out.report;
+  PipelineArtifacts local;
+  PipelineArtifacts& art = artifacts ? *artifacts : local;
+
+  // 1. prepare
+  {
+    StageTimer t(ctx, report, "prepare");
+    RepairOptions ropt = popt.repair;
+    if (options.non_manifold() == wavequad::v1::NON_MANIFOLD_POLICY_DROP_FACES)
+      ropt.non_manifold_edges = NonManifoldEdgePolicy::DropFaces;
+    art.surface = prepare_surface(input, ropt, &art.findings);
+    t.figure("vertices", art.surface.mesh.n_vertices());
+    t.figure("faces", art.surface.mesh.n_faces());
+    t.done();
+  }
+  Surface& surface = art.surface;
+  art.sizing = choose_sizing(surface, constraints, options, popt.sizing);
+  const int s = art.sizing.subdivision;
+
+  FieldOptions fopt = popt.fields;
+  const auto& targets = constraints.targets();
+  if (constraints.features().has_angle_deg()) fopt.feature_angle_deg = constraints.features().angle_deg();
+  if (constraints.features().has_corner_angle_deg())
+    fopt.corner_angle_deg = constraints.features().corner_angle_deg();
+  if (targets.has_w_size()) fopt.w_size = targets.w_size();
+  if (targets.has_w_smooth()) fopt.w_smooth = targets.w_smooth();
+  if (targets.has_w_aniso()) fopt.w_aniso = targets.w_aniso();
+  if (options.max_refined_vertices() > 0) fopt.max_refined_vertices = options.max_refined_vertices();
+  fopt.subdivision = s;
+  fopt.target_mu = s * art.sizing.quad_x;
+  fopt.target_eta = s * art.sizing.quad_y;
+
+  // 2-4. fields, wave, msc; charts that are not valid disks with 4 sides
+  // shrink the size locally and go round again (paper §8).
+  wavequad::v1::Constraints working = constraints;
+  const int repair_rounds =
+      options.has_chart_repair_rounds() ? int(options.chart_repair_rounds()) : popt.chart_repair_rounds;
+  for (int round = 0;; ++round) {
+    {
+      StageTimer t(ctx, report, "fields");
+      art.fields = compute_fields(surface, working, fopt, ctx);
+      t.figure("vertices", surface.mesh.n_vertices());
+      t.figure("feature_edges", art.fields.features.feature_edge_count());
+      t.figure("corners", art.fields.features.corner_count());
+      t.figure("field_singularities", art.fields.cross.singularities.size());
+      t.figure("refinement_rounds", art.fields.refinement_rounds);
+      t.figure("curl_before", art.fields.sizes.curl_before);
+      t.figure("curl_after", art.fields.sizes.curl_after);
+      t.done();
+    }
+    {
+      StageTimer t(ctx, report, "wave");
+      art.wave = solve_wave(surface, art.fields, popt.wave, ctx);
+      t.figure("iterations", art.wave.iterations);
+      t.figure("edge_energy", art.wave.edge_energy);
+      t.figure("norm_energy", art.wave.norm_energy);
+      t.figure("rank_energy", art.wave.rank_energy);
+      t.done();
+    }
+    {
+      StageTimer t(ctx, report, "msc");
+      art.complex = build_quasi_dual(surface, art.fields, art.wave, popt.msc, ctx);
+      int minima = 0, maxima = 0, saddles = 0;
+      for (auto& c : art.complex.critical_points) {
+        if (c.kind == CriticalKind::Minimum) ++minima;
+        if (c.kind == CriticalKind::Maximum) ++maxima;
+        if (c.kind == CriticalKind::Saddle) ++saddles;
+      }
+      t.figure("minima", minima);
+      t.figure("maxima", maxima);
+      t.figure("saddles", saddles);
+      t.figure("charts", art.complex.charts.size());
+      t.figure("cancelled_pairs", art.complex.cancelled_pairs);
+      t.figure("invalid_regions", art.complex.invalid_regions.size());
+      t.done();
+    }
+    if (art.complex.invalid_regions.empty()) break;
+    if (round >= repair_rounds) {
+      const auto& faces = art.complex.invalid_regions.front();
+      Eigen::Vector3d c = Eigen::Vector3d::Zero();
+      for (int f : faces) {
+        for (auto v : surface.mesh.fv_range(TriMesh::FaceHandle(f))) c += to_eigen(surface.mesh.point(v));
+      }
+      c /= std::max<size_t>(1, 3 * faces.size());
+      c = surface.to_unit.to_input(c);
+      std::ostringstream msg;
+      msg << art.complex.invalid_regions.size() << " region(s) still give no valid quad chart after "
+          << repair_rounds << " repair round(s); the first is near (" << c.x() << ", " << c.y() << ", "
+          << c.z() << ") in input units (" << faces.size()
+          << " faces): a handle or feature detail smaller than the quad size; try a smaller size";
+      throw NumericalFailure(msg.str());
+    }
+    // Shrink the size where the charts failed: a size constraint on the input
+    // faces of each region, at popt.repair_shrink times the size there now.
+    ctx.log().info("chart repair round {}: {} invalid region(s)", round + 1,
+                   art.complex.invalid_regions.size());
+    for (const auto& faces : art.complex.invalid_regions) {
+      double log_size = 0;
+      int n = 0;
+      auto* sc = working.add_sizes();
+      auto* idx = sc->mutable_region()->mutable_faces();
+      std::vector<int> input_faces;
+      for (int f : faces) {
+        for (auto e : surface.mesh.fe_range(TriMesh::FaceHandle(f))) {
+          log_size += std::min(art.fields.sizes.log_mu[e.idx()], art.fields.sizes.log_eta[e.idx()]);
+          ++n;
+        }
+        if (f < int(surface.input_face_of.size()) && surface.input_face_of[f] >= 0)
+          input_faces.push_back(surface.input_face_of[f]);
+      }
+      std::sort(input_faces.begin(), input_faces.end());
+      input_faces.erase(std::unique(input_faces.begin(), input_faces.end()), input_faces.end());
+      for (int f : input_faces) idx->add_indices(f);
+      const double chart_size = std::exp(log_size / std::max(1, n));
+      sc->set_size(popt.repair_shrink * surface.to_unit.length_to_input(chart_size / s));
+    }
+  }
+
+  // 5. param
+  {
+    StageTimer t(ctx, report, "param");
+    art.param = parameterize_charts(surface, art.fields, art.complex, popt.param, ctx);
+    t.figure("charts", art.param.domains.size());
+    t.figure("relaxation_rounds", art.param.relaxation_rounds);
+    t.figure("used_fallback", art.param.used_fallback ? 1 : 0);
+    t.done();
+  }
+  // 6. quads
+  {
+    StageTimer t(ctx, report, "quads");
+    QuadOptions qopt = popt.quads;
+    qopt.subdivision = s;
+    art.quads = extract_quads(surface, art.fields, art.param, qopt, ctx);
+    t.figure("quads", art.quads.mesh.n_faces());
+    t.figure("vertices", art.quads.mesh.n_vertices());
+    t.figure("subdivision", s);
+    t.done();
+  }
+  out.mesh = art.quads.mesh;
+  return out;
+}
+
+RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& constraints,
+                    const wavequad::v1::RemeshOptions& options, StageContext& ctx) {
+  return remesh(input, constraints, options, ctx, PipelineOptions{}, nullptr);
+}
+
+}  // namespace wq

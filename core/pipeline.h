@@ -6,7 +6,14 @@
 #include <string>
 
 #include "core/common/context.h"
+#include "core/field/fields.h"
+#include "core/mesh/soup.h"
 #include "core/mesh/surface.h"
+#include "core/mesh/validate.h"
+#include "core/msc/quasi_dual.h"
+#include "core/param/chart_param.h"
+#include "core/quad/extract.h"
+#include "core/wave/wave.h"
 #include "wavequad/v1/constraints.pb.h"
 #include "wavequad/v1/options.pb.h"
 #include "wavequad/v1/report.pb.h"
@@ -16,7 +23,59 @@ namespace wq {
 inline constexpr std::array<const char*, 7> kStages = {"prepare", "fields", "wave", "msc",
                                                        "param",   "quads",  "report"};
 
-struct PolygonSoup;
+// How the target quad size and the subdivision s are chosen (ALGORITHM.md 8a).
+struct SizingOptions {
+  // Without a size or quad count: about (input triangles / this) quads,
+  // clamped to [default_min_quads, default_max_quads].
+  double default_faces_per_quad = 8.0;
+  double default_min_quads = 200;
+  double default_max_quads = 20000;
+  // Automatic s: the smallest s whose chart side s*size holds
+  // samples_per_chart_side median input edges once the edges are refined by
+  // at most auto_refinement; capped at max_auto_subdivision.
+  double samples_per_chart_side = 8.0;
+  double auto_refinement = 1.5;
+  int max_auto_subdivision = 6;
+  // Limits: a quad edge below this fraction of the bounding-box diagonal, or
+  // more than max_quads quads, is refused.
+  double min_quad_size = 1e-4;
+  double max_quads = 2e6;
+};
+
+struct QuadSizing {
+  double quad_x = 0, quad_y = 0;  // target quad edge lengths, unit frame
+  int subdivision = 1;            // s
+  std::string rule;               // size | size_xy | quads | default
+  std::string subdivision_rule;   // given | auto
+};
+
+QuadSizing choose_sizing(const Surface& surface, const wavequad::v1::Constraints& constraints,
+                         const wavequad::v1::RemeshOptions& options, const SizingOptions& opt = {});
+
+// Every stage's options; the defaults are the paper's.
+struct PipelineOptions {
+  RepairOptions repair;
+  SizingOptions sizing;
+  FieldOptions fields;
+  WaveOptions wave;
+  MscOptions msc;
+  ParamOptions param;
+  QuadOptions quads;
+  int chart_repair_rounds = 3;  // RemeshOptions.chart_repair_rounds overrides
+  double repair_shrink = 0.6;   // size factor where charts failed
+};
+
+// What each stage produced, for --dump, the report and tests.
+struct PipelineArtifacts {
+  MeshFindings findings;
+  Surface surface;
+  QuadSizing sizing;
+  FieldResult fields;
+  WaveResult wave;
+  QuasiDualComplex complex;
+  ChartParameterization param;
+  QuadResult quads;
+};
 
 struct RemeshOutput {
   QuadMesh mesh;  // input units
@@ -28,5 +87,10 @@ struct RemeshOutput {
 // Cancelled when ctx's token fires.
 RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& constraints,
                     const wavequad::v1::RemeshOptions& options, StageContext& ctx);
+
+// The same with explicit stage options; fills *artifacts when given.
+RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& constraints,
+                    const wavequad::v1::RemeshOptions& options, StageContext& ctx,
+                    const PipelineOptions& pipeline_options, PipelineArtifacts* artifacts);
 
 }  // namespace wq

@@ -1,0 +1,98 @@
+#include "client/remesh_flags.h"
+
+#include <fstream>
+#include <sstream>
+
+#include <google/protobuf/util/json_util.h>
+
+#include "core/common/errors.h"
+
+namespace wq::cli {
+
+void add_remesh_flags(Args& args) {
+  args.option("quads", "", "target quad count (the result lands within about 10%)");
+  args.option("size", "", "target quad edge length, input units");
+  args.option("size-x", "", "quad edge length along the first field direction, input units (with --size-y)");
+  args.option("size-y", "", "quad edge length along the second field direction, input units (with --size-x)");
+  args.option("feature-angle", "45", "dihedral angle (degrees) above which an edge is a feature line");
+  args.option("subdivision", "0", "quads per chart side s (every chart becomes s x s quads); 0 = automatic");
+  args.option("constraints", "", "constraints file: wavequad.v1.Constraints in protobuf JSON");
+  args.option("threads", "1", "worker threads inside the pipeline");
+  args.option("non-manifold", "refuse", "non-manifold edges: refuse | drop-faces");
+  args.option("chart-repair-rounds", "3", "rounds of shrink-refine-recompute where charts are invalid");
+  args.option("max-file-mb", "1024", "largest input file, MiB");
+  args.option("max-vertices", "20000000", "largest input vertex count");
+  args.option("max-refined-vertices", "4000000", "largest vertex count after refinement");
+}
+
+wavequad::v1::Constraints constraints_from_json(const std::string& json, const std::string& where) {
+  wavequad::v1::Constraints c;
+  google::protobuf::util::JsonParseOptions opt;
+  opt.ignore_unknown_fields = false;
+  auto status = google::protobuf::util::JsonStringToMessage(json, &c, opt);
+  if (!status.ok())
+    throw InvalidInput(where + ": not a valid wavequad.v1.Constraints JSON: " + std::string(status.message()));
+  return c;
+}
+
+RemeshRequestSpec remesh_spec_from_flags(const Args& args) {
+  RemeshRequestSpec spec;
+  if (!args.get("constraints").empty()) {
+    std::ifstream f(args.get("constraints"), std::ios::binary);
+    if (!f) throw InvalidInput("cannot read constraints file '" + args.get("constraints") + "'");
+    std::stringstream ss;
+    ss << f.rdbuf();
+    spec.constraints = constraints_from_json(ss.str(), args.get("constraints"));
+  }
+  auto* targets = spec.constraints.mutable_targets();
+  const int given = int(args.has("quads")) + int(args.has("size")) + int(args.has("size-x") || args.has("size-y"));
+  if (given > 1) throw UsageError("remesh: give only one of --quads, --size, --size-x/--size-y");
+  if (args.has("size-x") != args.has("size-y")) throw UsageError("remesh: --size-x and --size-y go together");
+  auto positive = [&](const char* name) {
+    double v = args.number(name);
+    if (!(v > 0)) throw UsageError(std::string("remesh: --") + name + " must be positive");
+    return v;
+  };
+  if (args.has("quads")) {
+    long long n = args.integer("quads");
+    if (n < 1 || n > 100'000'000) throw UsageError("remesh: --quads must be between 1 and 100000000");
+    targets->set_quads(uint32_t(n));
+  } else if (args.has("size")) {
+    targets->set_size(positive("size"));
+  } else if (args.has("size-x")) {
+    targets->mutable_size_xy()->set_size_x(positive("size-x"));
+    targets->mutable_size_xy()->set_size_y(positive("size-y"));
+  }
+  if (args.has("feature-angle")) {
+    double a = args.number("feature-angle");
+    if (!(a > 0 && a < 180)) throw UsageError("remesh: --feature-angle must be in (0, 180) degrees");
+    spec.constraints.mutable_features()->set_angle_deg(a);
+  }
+  long long s = args.integer("subdivision");
+  if (s < 0 || s > 64) throw UsageError("remesh: --subdivision must be between 0 (automatic) and 64");
+  spec.options.set_subdivision(uint32_t(s));
+  long long threads = args.integer("threads");
+  if (threads < 1 || threads > 256) throw UsageError("remesh: --threads must be between 1 and 256");
+  spec.options.set_threads(uint32_t(threads));
+  const std::string nm = args.get("non-manifold");
+  if (nm == "refuse")
+    spec.options.set_non_manifold(wavequad::v1::NON_MANIFOLD_POLICY_REFUSE);
+  else if (nm == "drop-faces")
+    spec.options.set_non_manifold(wavequad::v1::NON_MANIFOLD_POLICY_DROP_FACES);
+  else
+    throw UsageError("remesh: --non-manifold must be refuse or drop-faces, got '" + nm + "'");
+  long long rounds = args.integer("chart-repair-rounds");
+  if (rounds < 0 || rounds > 20) throw UsageError("remesh: --chart-repair-rounds must be between 0 and 20");
+  spec.options.set_chart_repair_rounds(uint32_t(rounds));
+  long long mb = args.integer("max-file-mb");
+  long long mv = args.integer("max-vertices");
+  long long mr = args.integer("max-refined-vertices");
+  if (mb < 1 || mv < 3 || mr < 3) throw UsageError("remesh: limits must be positive");
+  spec.read.max_file_bytes = uint64_t(mb) << 20;
+  spec.read.max_vertices = uint64_t(mv);
+  spec.options.set_max_refined_vertices(uint64_t(mr));
+  spec.pipeline.repair.limits = spec.read;
+  return spec;
+}
+
+}  // namespace wq::cli

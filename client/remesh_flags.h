@@ -1,0 +1,32 @@
+#pragma once
+// The remesh options shared by `remesh` (in-process) and `submit` (remote):
+// one set of flags, turned into the protobuf Constraints and RemeshOptions
+// the pipeline and the service both read.
+#include "client/cli.h"
+#include "core/mesh/io.h"
+#include "core/pipeline.h"
+#include "wavequad/v1/constraints.pb.h"
+#include "wavequad/v1/options.pb.h"
+
+namespace wq::cli {
+
+struct RemeshRequestSpec {
+  wavequad::v1::Constraints constraints;
+  wavequad::v1::RemeshOptions options;
+  ReadOptions read;
+  PipelineOptions pipeline;
+};
+
+// Declares --quads, --size, --size-x, --size-y, --feature-angle,
+// --subdivision, --constraints, --threads, --non-manifold and the limits.
+void add_remesh_flags(Args& args);
+
+// Reads the flags (and the --constraints JSON file, whose targets the flags
+// override). Throws UsageError for contradictory flags, InvalidInput for a
+// bad constraints file.
+RemeshRequestSpec remesh_spec_from_flags(const Args& args);
+
+// Parses a Constraints message from protobuf JSON; `where` names the source.
+wavequad::v1::Constraints constraints_from_json(const std::string& json, const std::string& where);
+
+}  // namespace wq::cli
