@@ -2,6 +2,9 @@
 // Paper §6 / ALGORITHM.md §8: uniform subdivision of every chart into s x s
 // quads, shared sides and corners created once (watertight), points on the
 // input surface, output in input units.
+#include <cstdint>
+#include <vector>
+
 #include "core/common/context.h"
 #include "core/mesh/surface.h"
 #include "core/msc/quasi_dual.h"
@@ -11,6 +14,8 @@ namespace wq {
 
 struct QuadOptions {
   int subdivision = 1;  // s: quads per chart side
+  // Refuse (LimitExceeded) to build more quads than this.
+  uint64_t max_quads = 50'000'000;
 };
 
 struct QuadResult {
@@ -20,6 +25,9 @@ struct QuadResult {
   std::vector<int> quad_chart;  // per quad
 };
 
+// Throws NumericalFailure with the reason when the result would not be an
+// edge- and vertex-manifold, consistently oriented quad mesh with the input's
+// Euler characteristic.
 QuadResult extract_quads(const Surface& surface, const FieldResult& fields,
                          const ChartParameterization& param, const QuadOptions& options,
                          StageContext& ctx);

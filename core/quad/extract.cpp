@@ -1,0 +1,278 @@
+// ALGORITHM.md §8: one output vertex per node, s-1 per quasi-dual edge
+// (evaluated once, so neighbouring charts share them and the mesh is
+// watertight by construction), (s-1)^2 per chart by point location in the
+// chart's parameter triangles.
+// OpenMesh's PropertyT<Vec3d>::push_back() value-initializes a VectorT whose
+// default constructor leaves it uninitialized; GCC flags that inside the
+// library's header when add_vertex() inlines it. The value is overwritten.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include "core/quad/extract.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <string>
+#include <utility>
+
+#include "core/common/errors.h"
+
+namespace wq {
+
+namespace {
+
+using Vec2 = Eigen::Vector2d;
+using Vec3 = Eigen::Vector3d;
+
+double cross2(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+// Uniform grid over one chart's domain holding its parameter triangles.
+class ChartLocator {
+ public:
+  ChartLocator(const ChartParameterization& p, std::vector<int> faces, int chart)
+      : p_(p), faces_(std::move(faces)) {
+    const ChartDomain& d = p.domains[chart];
+    w_ = d.width;
+    h_ = d.height;
+    n_ = std::max(1, static_cast<int>(std::sqrt(static_cast<double>(faces_.size()) / 2.0)));
+    cells_.assign(static_cast<size_t>(n_) * n_, {});
+    for (int f : faces_) {
+      const auto& q = p.face_uv[f];
+      const Vec2 lo = q[0].cwiseMin(q[1]).cwiseMin(q[2]);
+      const Vec2 hi = q[0].cwiseMax(q[1]).cwiseMax(q[2]);
+      const int x0 = cell_x(lo.x()), x1 = cell_x(hi.x());
+      const int y0 = cell_y(lo.y()), y1 = cell_y(hi.y());
+      for (int y = y0; y <= y1; ++y)
+        for (int x = x0; x <= x1; ++x) cells_[static_cast<size_t>(y) * n_ + x].push_back(f);
+    }
+  }
+
+  // The face holding x and its barycentric coordinates; the face with the
+  // largest smallest coordinate when x sits on an edge or (numerically) just
+  // outside. Returns -1 if no face comes within `tolerance`.
+  int locate(const Vec2& x, std::array<double, 3>& bary, double tolerance) const {
+    double best = -1e300;
+    int best_face = -1;
+    auto test = [&](int f) {
+      const auto& q = p_.face_uv[f];
+      const double d = cross2(q[1] - q[0], q[2] - q[0]);
+      if (!(std::abs(d) > 0)) return;
+      const double b1 = cross2(x - q[0], q[2] - q[0]) / d;
+      const double b2 = cross2(q[1] - q[0], x - q[0]) / d;
+      const double b0 = 1.0 - b1 - b2;
+      const double m = std::min({b0, b1, b2});
+      if (m > best) {
+        best = m;
+        best_face = f;
+        bary = {b0, b1, b2};
+      }
+    };
+    for (int f : cells_[static_cast<size_t>(cell_y(x.y())) * n_ + cell_x(x.x())]) test(f);
+    if (best < -tolerance)
+      for (int f : faces_) test(f);  // fell into a gap of the grid: search all
+    if (best < -tolerance) return -1;
+    return best_face;
+  }
+
+ private:
+  int cell_x(double u) const {
+    return std::clamp(static_cast<int>(std::floor(u / w_ * n_)), 0, n_ - 1);
+  }
+  int cell_y(double v) const {
+    return std::clamp(static_cast<int>(std::floor(v / h_ * n_)), 0, n_ - 1);
+  }
+  const ChartParameterization& p_;
+  std::vector<int> faces_;
+  double w_ = 1, h_ = 1;
+  int n_ = 1;
+  std::vector<std::vector<int>> cells_;
+};
+
+[[noreturn]] void fail(const std::string& what) { throw NumericalFailure("quads: " + what); }
+
+}  // namespace
+
+QuadResult extract_quads(const Surface& surface, const FieldResult& /*fields*/,
+                         const ChartParameterization& param, const QuadOptions& options,
+                         StageContext& ctx) {
+  const TriMesh& mesh = surface.mesh;
+  const QuasiDualComplex& qd = param.complex;
+  const int s = options.subdivision;
+  if (s < 1) throw InvalidInput("quads: subdivision must be at least 1, got " + std::to_string(s));
+  const size_t nc = qd.charts.size();
+  if (static_cast<uint64_t>(nc) * s * s > options.max_quads)
+    throw LimitExceeded("quads: " + std::to_string(nc) + " charts at subdivision " +
+                        std::to_string(s) + " exceed the limit of " +
+                        std::to_string(options.max_quads) + " quads");
+  if (param.face_uv.size() != mesh.n_faces() || param.face_chart.size() != mesh.n_faces() ||
+      param.domains.size() != nc || param.chart_orientation.size() != nc ||
+      param.edge_lambda.size() != qd.edges.size())
+    throw InvalidInput("quads: the parameterization does not match the mesh or its complex");
+
+  std::vector<Vec3> points;
+  std::vector<int> vertex_face;
+  auto add_point = [&](const Vec3& p, int face) {
+    if (!p.allFinite()) fail("a non-finite output point on face " + std::to_string(face));
+    points.push_back(p);
+    vertex_face.push_back(face);
+    return static_cast<int>(points.size() - 1);
+  };
+
+  // Corners: one output vertex per node.
+  std::vector<int> node_vertex(qd.nodes.size(), -1);
+  auto node_point = [&](int n) {
+    if (node_vertex[n] < 0) {
+      const auto vh = mesh.vertex_handle(qd.nodes[n].vertex);
+      int face = -1;
+      for (auto f : mesh.vf_range(vh)) {
+        face = f.idx();
+        break;
+      }
+      node_vertex[n] = add_point(to_eigen(mesh.point(vh)), face);
+    }
+    return node_vertex[n];
+  };
+
+  // Sides: s-1 output vertices per quasi-dual edge at lambda = k/s, on the
+  // edge's mesh path (so a feature side keeps its points on the feature).
+  std::vector<std::vector<int>> edge_points(qd.edges.size());
+  auto edge_point = [&](int e, int k) {  // k in 1..s-1, from node `from`
+    auto& ids = edge_points[e];
+    if (ids.empty()) {
+      const auto& vs = qd.edges[e].vertices;
+      const auto& lam = param.edge_lambda[e];
+      if (lam.size() != vs.size()) fail("edge " + std::to_string(e) + " has no side parameter");
+      ids.resize(s - 1);
+      size_t seg = 0;
+      for (int i = 1; i < s; ++i) {
+        const double l = static_cast<double>(i) / s;
+        while (seg + 2 < vs.size() && lam[seg + 1] < l) ++seg;
+        const double span = lam[seg + 1] - lam[seg];
+        const double t = span > 0 ? std::clamp((l - lam[seg]) / span, 0.0, 1.0) : 0.0;
+        const auto va = mesh.vertex_handle(vs[seg]), vb = mesh.vertex_handle(vs[seg + 1]);
+        const Vec3 p = (1 - t) * to_eigen(mesh.point(va)) + t * to_eigen(mesh.point(vb));
+        auto h = mesh.find_halfedge(va, vb);
+        if (!h.is_valid()) fail("edge " + std::to_string(e) + " is not a mesh path");
+        if (mesh.is_boundary(h)) h = mesh.opposite_halfedge_handle(h);
+        ids[i - 1] = add_point(p, mesh.face_handle(h).idx());
+      }
+    }
+    return ids[k - 1];
+  };
+
+  std::vector<std::vector<int>> chart_faces(nc);
+  for (size_t f = 0; f < param.face_chart.size(); ++f) {
+    const int c = param.face_chart[f];
+    if (c < 0 || c >= static_cast<int>(nc)) fail("face " + std::to_string(f) + " has no chart");
+    chart_faces[c].push_back(static_cast<int>(f));
+  }
+
+  const double tolerance = 1e-9;
+  std::vector<std::array<int, 4>> quads;
+  std::vector<int> quad_chart;
+  quads.reserve(nc * s * s);
+  std::vector<int> grid(static_cast<size_t>(s + 1) * (s + 1));
+  for (size_t c = 0; c < nc; ++c) {
+    if ((c & 255) == 0) {
+      ctx.check_cancelled();
+      ctx.progress(static_cast<double>(c) / nc, "charts");
+    }
+    const Chart& ch = qd.charts[c];
+    auto at = [&](int i, int j) -> int& { return grid[static_cast<size_t>(j) * (s + 1) + i]; };
+    at(0, 0) = node_point(ch.corners[0]);
+    at(s, 0) = node_point(ch.corners[1]);
+    at(s, s) = node_point(ch.corners[2]);
+    at(0, s) = node_point(ch.corners[3]);
+    // Side k's t-th point (t in 1..s-1 from corner k) as edge point index.
+    auto side_point = [&](int k, int t) {
+      return edge_point(ch.sides[k], ch.reversed[k] ? s - t : t);
+    };
+    for (int t = 1; t < s; ++t) {
+      at(t, 0) = side_point(0, t);
+      at(s, t) = side_point(1, t);
+      at(s - t, s) = side_point(2, t);
+      at(0, s - t) = side_point(3, t);
+    }
+    if (s > 1) {
+      ChartLocator locator(param, chart_faces[c], static_cast<int>(c));
+      const ChartDomain& d = param.domains[c];
+      for (int j = 1; j < s; ++j)
+        for (int i = 1; i < s; ++i) {
+          const Vec2 x(d.width * i / s, d.height * j / s);
+          std::array<double, 3> b{};
+          const int f = locator.locate(x, b, tolerance);
+          if (f < 0) {
+            std::ostringstream msg;
+            msg << "grid point (" << i << "," << j << ") of chart " << c
+                << " lies outside its parameter triangles";
+            fail(msg.str());
+          }
+          Vec3 p = Vec3::Zero();
+          int k = 0;
+          for (auto v : mesh.fv_range(mesh.face_handle(f))) p += b[k++] * to_eigen(mesh.point(v));
+          at(i, j) = add_point(p, f);
+        }
+    }
+    const bool ccw = param.chart_orientation[c] > 0;
+    for (int j = 0; j < s; ++j)
+      for (int i = 0; i < s; ++i) {
+        std::array<int, 4> q{at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)};
+        if (!ccw) std::swap(q[1], q[3]);
+        quads.push_back(q);
+        quad_chart.push_back(static_cast<int>(c));
+      }
+  }
+
+  // Refuse a broken result: repeated corners, an edge used twice in one
+  // direction (non-manifold or misoriented), then vertex fans and chi.
+  std::vector<std::pair<uint64_t, int>> directed;
+  directed.reserve(quads.size() * 4);
+  for (size_t qi = 0; qi < quads.size(); ++qi) {
+    const auto& q = quads[qi];
+    for (int a = 0; a < 4; ++a)
+      for (int b = a + 1; b < 4; ++b)
+        if (q[a] == q[b])
+          fail("quad " + std::to_string(qi) + " of chart " + std::to_string(quad_chart[qi]) +
+               " repeats a vertex");
+    for (int a = 0; a < 4; ++a)
+      directed.emplace_back((static_cast<uint64_t>(q[a]) << 32) | static_cast<uint32_t>(q[(a + 1) & 3]),
+                            static_cast<int>(qi));
+  }
+  std::sort(directed.begin(), directed.end());
+  for (size_t i = 1; i < directed.size(); ++i)
+    if (directed[i].first == directed[i - 1].first)
+      fail("quads " + std::to_string(directed[i - 1].second) + " and " +
+           std::to_string(directed[i].second) + " (charts " +
+           std::to_string(quad_chart[directed[i - 1].second]) + ", " +
+           std::to_string(quad_chart[directed[i].second]) +
+           ") use one edge in the same direction: non-manifold or misoriented");
+
+  QuadResult out;
+  QuadMesh& qm = out.mesh;
+  qm.reserve(points.size(), points.size() * 2, quads.size());
+  std::vector<QuadMesh::VertexHandle> vh(points.size());
+  for (size_t i = 0; i < points.size(); ++i) vh[i] = qm.add_vertex(to_om(surface.to_unit.to_input(points[i])));
+  for (size_t qi = 0; qi < quads.size(); ++qi) {
+    const auto& q = quads[qi];
+    const auto f = qm.add_face(vh[q[0]], vh[q[1]], vh[q[2]], vh[q[3]]);
+    if (!f.is_valid())
+      fail("quad " + std::to_string(qi) + " of chart " + std::to_string(quad_chart[qi]) +
+           " makes a non-manifold vertex");
+  }
+  for (auto v : qm.vertices()) {
+    if (qm.is_isolated(v)) fail("output vertex " + std::to_string(v.idx()) + " has no quad");
+    if (!qm.is_manifold(v)) fail("output vertex " + std::to_string(v.idx()) + " is not manifold");
+  }
+  const long chi_in = static_cast<long>(mesh.n_vertices()) - static_cast<long>(mesh.n_edges()) +
+                      static_cast<long>(mesh.n_faces());
+  const long chi_out = static_cast<long>(qm.n_vertices()) - static_cast<long>(qm.n_edges()) +
+                       static_cast<long>(qm.n_faces());
+  if (chi_in != chi_out)
+    fail("the quad mesh has Euler characteristic " + std::to_string(chi_out) +
+         ", the surface " + std::to_string(chi_in));
+  out.vertex_face = std::move(vertex_face);
+  out.quad_chart = std::move(quad_chart);
+  ctx.progress(1.0, "done");
+  return out;
+}
+
+}  // namespace wq
