@@ -2,8 +2,18 @@
 // Paper §6 / ALGORITHM.md §6: the quasi-dual Morse-Smale complex of the wave
 // F = cc. Its nodes are the extrema, its edges the min-max diagonals, its
 // faces (one per simple saddle) the quad charts.
+//
+// Features and open boundaries: the surface is cut along every feature edge
+// (boundary edges included), and each cut behaves as a mirror line. The
+// extrema along a feature come from the 1D restriction of F to it (so both
+// sides agree), the discrete gradient never pairs a cut edge with a triangle
+// (separatrices cannot cross it), and the chart sides along a cut are the
+// feature polyline segments between consecutive extrema.
 #include <array>
+#include <string>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "core/common/context.h"
 #include "core/field/fields.h"
@@ -13,7 +23,20 @@
 namespace wq {
 
 struct MscOptions {
-  double persistence = 0.3;  // tau_p
+  double persistence = 0.3;  // tau_p: cancel saddle-extremum pairs below it
+  // Wave sanity filter: an extremum with |F| below this, or a saddle with
+  // |F| above it, is suspicious (counted and logged).
+  double sanity_threshold = 0.5;
+  // Diagonals prefer edges inside their MS cell; an edge outside it costs
+  // this many times its length (it only bridges cells pinched by merged
+  // separatrices).
+  double outside_cell_penalty = 1000.0;
+  // Extrema on a feature are lifted this far above (below) every neighbour
+  // so that each side of the feature sees a strict extremum there.
+  double feature_extremum_lift = 1e-6;
+  // Cancel spurious pairs at most this many times per input vertex (a guard
+  // against pathological inputs; never reached on a sane wave).
+  double max_cancellations_per_vertex = 1.0;
 };
 
 enum class CriticalKind { Minimum, Saddle, Maximum };
@@ -22,7 +45,7 @@ struct CriticalPoint {
   int vertex = -1;  // for a maximum, the highest vertex of its cell
   CriticalKind kind = CriticalKind::Minimum;
   int multiplicity = 1;
-  bool on_boundary = false;
+  bool on_boundary = false;  // on a feature line or an open boundary
 };
 
 struct QuasiDualNode {
@@ -35,7 +58,7 @@ struct QuasiDualNode {
 struct QuasiDualEdge {
   int from = -1, to = -1;     // node ids
   std::vector<int> vertices;  // mesh vertices, first = node from, last = node to
-  bool on_feature = false;
+  bool on_feature = false;    // a feature polyline (or open boundary) segment
 };
 
 struct Chart {
@@ -45,21 +68,62 @@ struct Chart {
   std::vector<int> faces;            // mesh faces inside
 };
 
+// PL classification of the vertices by their links (ALGORITHM.md §6.2).
+// Boundary vertices (on open-boundary edges) use the reflection-doubling
+// view: their link path, mirrored, closes into a cycle.
+struct PlCriticalCounts {
+  int minima = 0, maxima = 0;       // interior
+  int saddles = 0;                  // interior saddle vertices
+  int saddle_multiplicity = 0;      // sum of their multiplicities
+  int boundary_minima = 0, boundary_maxima = 0;
+  int boundary_saddles = 0, boundary_saddle_multiplicity = 0;
+  // The Morse relation on the double (the surface glued to its mirror image
+  // along the boundary): interior points count twice, boundary points once,
+  // and the sum is chi(double) = 2 chi. For a closed surface it is 2 chi.
+  int doubled_morse_sum() const {
+    return 2 * (minima - saddle_multiplicity + maxima) +
+           (boundary_minima - boundary_saddle_multiplicity + boundary_maxima);
+  }
+};
+
+// A separatrix as a polyline (unit frame), for the dump.
+struct Separatrix {
+  bool ascending = false;  // saddle -> maximum (through triangles) or saddle -> minimum (along edges)
+  std::vector<Eigen::Vector3d> points;
+};
+
 struct QuasiDualComplex {
   std::vector<CriticalPoint> critical_points;
   std::vector<QuasiDualNode> nodes;
   std::vector<QuasiDualEdge> edges;
   std::vector<Chart> charts;
-  std::vector<int> face_chart;  // per mesh face
+  std::vector<int> face_chart;  // per mesh face; -1 for faces in invalid_regions
   int cancelled_pairs = 0;
   // Regions (mesh faces) where no valid chart could be formed: not a disk,
   // not 4 sides, repeated corners. Empty when every chart is valid. The
   // pipeline shrinks the size field there, refines and recomputes.
   std::vector<std::vector<int>> invalid_regions;
+  // Why each invalid region failed (parallel to invalid_regions).
+  std::vector<std::string> invalid_reasons;
+
+  // Diagnostics.
+  PlCriticalCounts pl_counts;     // of F itself, before simplification
+  int minima = 0, saddles = 0, maxima = 0;  // discrete, after simplification
+  int suspicious_extrema = 0;     // |F| < sanity_threshold
+  int suspicious_saddles = 0;     // |F| > sanity_threshold
+  int cells = 0;                  // MS cells
+  int failed_diagonals = 0;       // cells whose diagonal could not be routed
+  std::vector<Separatrix> separatrices;
 };
 
 QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fields,
                                   const WaveResult& wave, const MscOptions& options,
                                   StageContext& ctx);
+
+// PL classification of F (ALGORITHM.md §6.2) under the total order
+// (F_i, i). per_vertex (optional) gets -1 for a minimum, +1 for a maximum,
+// 1 + multiplicity for a saddle, 0 for a regular vertex.
+PlCriticalCounts classify_pl_critical_points(const TriMesh& mesh, const std::vector<double>& F,
+                                             std::vector<int>* per_vertex = nullptr);
 
 }  // namespace wq

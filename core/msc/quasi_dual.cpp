@@ -1,0 +1,771 @@
+// ALGORITHM.md §6: the quasi-dual complex of the wave F = cc.
+//
+// 1. Cut the surface along features and open boundaries (cut_surface.h).
+// 2. Extrema along each feature chain from the 1D restriction of F, with
+//    1D persistence cancellation; the chain values are made strictly
+//    monotone between them and the extrema are lifted above (below) their
+//    neighbours, so every side of a feature sees the same strict extrema.
+// 3. Discrete gradient with the mirror rule, persistence cancellation.
+// 4. MS cells: face corners labelled (min reached from the vertex, max
+//    reached from the face), flooded without crossing separatrices.
+// 5. One min-max diagonal per cell, by Dijkstra inside the cell, vertex
+//    disjoint from the others; a cell along a cut between consecutive
+//    feature extrema uses the cut itself.
+// 6. Charts: the face components between diagonals and cuts, each checked
+//    (disk, one boundary loop, 4 distinct corners, 4 whole sides).
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <queue>
+#include <string>
+#include <utility>
+
+#include "core/common/errors.h"
+#include "core/msc/cut_surface.h"
+#include "core/msc/discrete_gradient.h"
+#include "core/msc/quasi_dual.h"
+
+namespace wq {
+
+namespace {
+
+int find_root(std::vector<int>& parent, int x) {
+  while (parent[x] != x) {
+    parent[x] = parent[parent[x]];
+    x = parent[x];
+  }
+  return x;
+}
+
+void unite(std::vector<int>& parent, int a, int b) {
+  a = find_root(parent, a);
+  b = find_root(parent, b);
+  if (a != b) parent[a] = b;
+}
+
+// Feature chains of the mesh: maximal paths of cut edges between junctions
+// (feature valence != 2, or corners), or closed loops.
+struct Chain {
+  std::vector<int> vertices;  // mesh vertices; open chains start and end at junctions
+  bool closed = false;
+};
+
+struct FeatureExtrema {
+  std::vector<double> value;    // per mesh vertex: F, modified along the cuts
+  std::vector<int8_t> node;     // per mesh vertex: +1 max, -1 min on a cut, 0 otherwise
+  int chains = 0;
+  int cancelled_1d = 0;
+};
+
+FeatureExtrema feature_extrema(const TriMesh& mesh, const std::vector<double>& F,
+                               const std::vector<uint8_t>& edge_is_cut,
+                               const std::vector<uint8_t>& vertex_is_corner, const MscOptions& opt) {
+  const int nv = static_cast<int>(mesh.n_vertices());
+  FeatureExtrema out;
+  out.value = F;
+  out.node.assign(nv, 0);
+  auto is_cut = [&](int e) {
+    return mesh.is_boundary(mesh.edge_handle(e)) ||
+           (e < static_cast<int>(edge_is_cut.size()) && edge_is_cut[e] != 0);
+  };
+  std::vector<std::vector<int>> cut_edges(nv);
+  for (auto eh : mesh.edges()) {
+    if (!is_cut(eh.idx())) continue;
+    cut_edges[mesh.to_vertex_handle(mesh.halfedge_handle(eh, 0)).idx()].push_back(eh.idx());
+    cut_edges[mesh.to_vertex_handle(mesh.halfedge_handle(eh, 1)).idx()].push_back(eh.idx());
+  }
+  auto other = [&](int e, int v) {
+    const auto eh = mesh.edge_handle(e);
+    const int a = mesh.to_vertex_handle(mesh.halfedge_handle(eh, 0)).idx();
+    return a == v ? mesh.to_vertex_handle(mesh.halfedge_handle(eh, 1)).idx() : a;
+  };
+  std::vector<uint8_t> junction(nv, 0);
+  for (int v = 0; v < nv; ++v) {
+    const size_t d = cut_edges[v].size();
+    const bool corner = v < static_cast<int>(vertex_is_corner.size()) && vertex_is_corner[v];
+    junction[v] = d > 0 && (d != 2 || corner);
+  }
+  auto less = [&](int a, int b) { return F[a] != F[b] ? F[a] < F[b] : a < b; };
+  auto ring_extreme = [&](int v, bool max) {
+    double r = F[v];
+    for (auto w : mesh.vv_range(mesh.vertex_handle(v))) r = max ? std::max(r, F[w.idx()]) : std::min(r, F[w.idx()]);
+    return r;
+  };
+  const double lift = opt.feature_extremum_lift;
+  auto make_node = [&](int v, int type) {
+    out.node[v] = static_cast<int8_t>(type);
+    out.value[v] = type > 0 ? ring_extreme(v, true) + lift : ring_extreme(v, false) - lift;
+  };
+  // Junctions are always nodes: a max if every cut neighbour is lower, a
+  // min if every one is higher, else by the sign of the wave there.
+  for (int v = 0; v < nv; ++v) {
+    if (!junction[v]) continue;
+    bool all_lower = true, all_higher = true;
+    for (int e : cut_edges[v]) {
+      const int w = other(e, v);
+      if (less(v, w)) all_lower = false;
+      else all_higher = false;
+    }
+    make_node(v, all_lower ? 1 : all_higher ? -1 : (F[v] >= 0 ? 1 : -1));
+  }
+
+  // Walk the chains.
+  std::vector<Chain> chains;
+  std::vector<uint8_t> used(mesh.n_edges(), 0);
+  auto walk = [&](int start, int e0) {
+    Chain c;
+    c.vertices.push_back(start);
+    int v = start, e = e0;
+    for (;;) {
+      used[e] = 1;
+      v = other(e, v);
+      if (v == start) {
+        c.closed = !junction[start];
+        if (!c.closed) c.vertices.push_back(v);
+        break;
+      }
+      c.vertices.push_back(v);
+      if (junction[v]) break;
+      int next = -1;
+      for (int f : cut_edges[v])
+        if (!used[f]) next = f;
+      if (next < 0) break;
+      e = next;
+    }
+    chains.push_back(std::move(c));
+  };
+  for (int v = 0; v < nv; ++v)
+    if (junction[v])
+      for (int e : cut_edges[v])
+        if (!used[e]) walk(v, e);
+  for (int v = 0; v < nv; ++v)
+    for (int e : cut_edges[v])
+      if (!used[e]) walk(v, e);
+  out.chains = static_cast<int>(chains.size());
+
+  for (const Chain& c : chains) {
+    const std::vector<int>& p = c.vertices;
+    const int n = static_cast<int>(p.size());
+    if (n < 2) continue;
+    // Critical positions of the 1D restriction (junction ends included).
+    std::vector<int> crit;
+    std::vector<int> type;
+    auto value_less = [&](int i, int j) {
+      const double a = out.value[p[i]], b = out.value[p[j]];
+      return a != b ? a < b : p[i] < p[j];
+    };
+    if (!c.closed) {
+      crit.push_back(0);
+      type.push_back(out.node[p[0]]);
+    }
+    const int first = c.closed ? 0 : 1, last = c.closed ? n - 1 : n - 2;
+    for (int i = first; i <= last; ++i) {
+      const int a = (i - 1 + n) % n, b = (i + 1) % n;
+      const bool lo_a = value_less(a, i), lo_b = value_less(b, i);
+      if (lo_a && lo_b) crit.push_back(i), type.push_back(1);
+      else if (!lo_a && !lo_b) crit.push_back(i), type.push_back(-1);
+    }
+    if (!c.closed) {
+      crit.push_back(n - 1);
+      type.push_back(out.node[p[n - 1]]);
+    }
+    // 1D cancellation of adjacent interior pairs below tau_p.
+    auto fixed = [&](size_t k) { return !c.closed && (k == 0 || k + 1 == crit.size()); };
+    for (;;) {
+      const size_t m = crit.size();
+      if (c.closed ? m <= 2 : m <= 3) break;
+      double best = opt.persistence;
+      size_t bi = m;
+      const size_t pairs = c.closed ? m : m - 1;
+      for (size_t k = 0; k < pairs; ++k) {
+        const size_t k2 = (k + 1) % m;
+        if (fixed(k) || fixed(k2)) continue;
+        const double d = std::abs(out.value[p[crit[k]]] - out.value[p[crit[k2]]]);
+        if (d < best) best = d, bi = k;
+      }
+      if (bi == m) break;
+      const size_t k2 = (bi + 1) % m;
+      // Erase the higher index first.
+      const size_t hi = std::max(bi, k2), lo = std::min(bi, k2);
+      crit.erase(crit.begin() + hi);
+      type.erase(type.begin() + hi);
+      crit.erase(crit.begin() + lo);
+      type.erase(type.begin() + lo);
+      ++out.cancelled_1d;
+    }
+    for (size_t k = 0; k < crit.size(); ++k)
+      if (!fixed(k)) make_node(p[crit[k]], type[k]);
+    // Strictly monotone values between consecutive extrema.
+    const size_t m = crit.size();
+    const size_t segments = c.closed ? m : m - 1;
+    const double delta = 0.5 * lift;
+    for (size_t k = 0; k < segments; ++k) {
+      const int i0 = crit[k], i1 = crit[(k + 1) % m];
+      std::vector<int> inner;
+      for (int i = (i0 + 1) % n; i != i1; i = (i + 1) % n) inner.push_back(p[i]);
+      if (inner.empty()) continue;
+      int lo_v = p[i0], hi_v = p[i1];
+      if (out.value[lo_v] > out.value[hi_v]) {
+        std::swap(lo_v, hi_v);
+        std::reverse(inner.begin(), inner.end());
+      }
+      const double lo = out.value[lo_v], hi = out.value[hi_v];
+      const double t = static_cast<double>(inner.size() + 1);
+      double r = lo;
+      for (size_t i = 0; i < inner.size(); ++i) {
+        if (hi - lo > 2 * delta) {
+          r = std::max(r, std::clamp(F[inner[i]], lo, hi - delta));
+          out.value[inner[i]] = r + delta * static_cast<double>(i + 1) / t;
+        } else {
+          out.value[inner[i]] = lo + (hi - lo) * static_cast<double>(i + 1) / t;
+        }
+      }
+    }
+  }
+  return out;
+}
+
+struct Cell {
+  int min_vertex = -1;  // cut vertex
+  int max_face = -1;
+  int max_vertex = -1;  // cut vertex: highest of max_face
+  int corners = 0;
+  bool touches_min = false, touches_max = false;
+  int boundary_segment = -1;  // the cut segment serving as its diagonal
+  int diagonal = -1;
+};
+
+struct BoundarySegment {
+  std::vector<int> vertices;  // cut vertices, node to node along the cut (face orientation)
+  std::vector<int> edges;
+};
+
+}  // namespace
+
+QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fields,
+                                  const WaveResult& wave, const MscOptions& options,
+                                  StageContext& ctx) {
+  const TriMesh& mesh = surface.mesh;
+  const int nv = static_cast<int>(mesh.n_vertices());
+  const int nf = static_cast<int>(mesh.n_faces());
+  if (static_cast<int>(wave.f.size()) != nv)
+    throw InvalidInput("msc: the wave has " + std::to_string(wave.f.size()) + " values for " +
+                       std::to_string(nv) + " vertices");
+  const auto& feat = fields.features;
+  if (!feat.edge_is_feature.empty() && feat.edge_is_feature.size() != mesh.n_edges())
+    throw InvalidInput("msc: the feature flags cover " + std::to_string(feat.edge_is_feature.size()) +
+                       " edges of " + std::to_string(mesh.n_edges()));
+  if (!(options.persistence >= 0) || !(options.outside_cell_penalty >= 1) || !(options.feature_extremum_lift > 0))
+    throw InvalidInput("msc: options need persistence >= 0, outside_cell_penalty >= 1, feature_extremum_lift > 0");
+  std::vector<double> F(nv);
+  for (int v = 0; v < nv; ++v) {
+    F[v] = wave.f[v][0];
+    if (!std::isfinite(F[v]))
+      throw NumericalFailure("msc: the wave is not finite at vertex " + std::to_string(v));
+  }
+  QuasiDualComplex out;
+  out.face_chart.assign(nf, -1);
+  if (nf == 0) return out;
+
+  ctx.progress(0.0, "critical points");
+  out.pl_counts = classify_pl_critical_points(mesh, F);
+
+  // 1-2. Cut surface and feature extrema.
+  const CutSurface s = build_cut_surface(mesh, feat.edge_is_feature);
+  const FeatureExtrema fx = feature_extrema(mesh, F, feat.edge_is_feature, feat.vertex_is_corner, options);
+  const int ns = s.n_vertices();
+  const int ne = s.n_edges();
+  std::vector<double> value(ns);
+  for (int v = 0; v < ns; ++v) value[v] = fx.value[s.mesh_vertex[v]];
+  std::vector<int> order(ns);
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    if (value[a] != value[b]) return value[a] < value[b];
+    if (s.mesh_vertex[a] != s.mesh_vertex[b]) return s.mesh_vertex[a] < s.mesh_vertex[b];
+    return a < b;
+  });
+  std::vector<int> rank(ns);
+  for (int i = 0; i < ns; ++i) rank[order[i]] = i;
+  ctx.check_cancelled();
+
+  // 3. Gradient and simplification.
+  ctx.progress(0.1, "discrete gradient");
+  DiscreteGradient g = lower_star_gradient(s, rank, ctx);
+  CancellationOptions copt;
+  copt.persistence = options.persistence;
+  copt.max_cancellations = static_cast<long>(options.max_cancellations_per_vertex * nv) + 16;
+  ctx.progress(0.25, "simplification");
+  out.cancelled_pairs = cancel_persistence_pairs(s, value, rank, copt, g, ctx) + fx.cancelled_1d;
+
+  // Critical points, merged per mesh vertex.
+  std::vector<uint8_t> is_node(ns, 0);  // cut vertices that are quasi-dual nodes
+  std::vector<int8_t> mesh_kind(nv, 0);  // -1 min, +1 max
+  std::map<int, int> saddle_mult;
+  for (int v = 0; v < ns; ++v)
+    if (g.vertex_critical(v)) is_node[v] = 1, mesh_kind[s.mesh_vertex[v]] = -1;
+  for (int f = 0; f < nf; ++f)
+    if (g.face_critical(f)) {
+      const int hv = highest_vertex(s, rank, f);
+      is_node[hv] = 1;
+      mesh_kind[s.mesh_vertex[hv]] = 1;
+    }
+  for (int v = 0; v < ns; ++v)
+    if (s.on_boundary[v] && fx.node[s.mesh_vertex[v]] != 0) is_node[v] = 1;
+  std::vector<int> saddle_edges;
+  for (int e = 0; e < ne; ++e) {
+    if (s.edge_on_boundary(e) || !g.edge_critical(e)) continue;
+    saddle_edges.push_back(e);
+    const int a = s.edge_vertices[e][0], b = s.edge_vertices[e][1];
+    ++saddle_mult[s.mesh_vertex[rank[a] > rank[b] ? a : b]];
+  }
+  std::vector<uint8_t> mesh_on_cut(nv, 0);
+  for (int v = 0; v < ns; ++v)
+    if (s.on_boundary[v]) mesh_on_cut[s.mesh_vertex[v]] = 1;
+  for (int v = 0; v < nv; ++v) {
+    if (mesh_kind[v] == 0) continue;
+    CriticalPoint cp;
+    cp.vertex = v;
+    cp.kind = mesh_kind[v] < 0 ? CriticalKind::Minimum : CriticalKind::Maximum;
+    cp.on_boundary = mesh_on_cut[v];
+    out.critical_points.push_back(cp);
+    (mesh_kind[v] < 0 ? out.minima : out.maxima)++;
+    if (std::abs(F[v]) < options.sanity_threshold) ++out.suspicious_extrema;
+  }
+  for (const auto& [v, m] : saddle_mult) {
+    CriticalPoint cp;
+    cp.vertex = v;
+    cp.kind = CriticalKind::Saddle;
+    cp.multiplicity = m;
+    cp.on_boundary = mesh_on_cut[v];
+    out.critical_points.push_back(cp);
+    out.saddles += m;
+    if (std::abs(F[v]) > options.sanity_threshold) ++out.suspicious_saddles;
+  }
+  if (out.suspicious_extrema + out.suspicious_saddles > 0)
+    ctx.log().warn("msc: {} extrema with |F| < {} and {} saddles with |F| > {}: the wave may be under-sampled",
+                   out.suspicious_extrema, options.sanity_threshold, out.suspicious_saddles,
+                   options.sanity_threshold);
+  ctx.check_cancelled();
+
+  // Separatrices: edges on descending paths, face-edge steps on ascending ones.
+  ctx.progress(0.35, "separatrices");
+  auto point = [&](int cut_vertex) { return to_eigen(mesh.point(mesh.vertex_handle(s.mesh_vertex[cut_vertex]))); };
+  auto face_center = [&](int f) {
+    return (point(s.face_vertices[f][0]) + point(s.face_vertices[f][1]) + point(s.face_vertices[f][2])) / 3.0;
+  };
+  auto edge_mid = [&](int e) { return 0.5 * (point(s.edge_vertices[e][0]) + point(s.edge_vertices[e][1])); };
+  std::vector<uint8_t> edge_sep(ne, 0);
+  std::vector<uint8_t> step_blocked(3 * static_cast<size_t>(nf), 0);
+  {
+    std::vector<int> path;
+    for (int e : saddle_edges) {
+      edge_sep[e] = 1;
+      for (int end = 0; end < 2; ++end) {
+        int v = s.edge_vertices[e][end];
+        Separatrix sep;
+        sep.points.push_back(edge_mid(e));
+        sep.points.push_back(point(v));
+        descend(s, g, v, &path);
+        for (int pe : path) {
+          edge_sep[pe] = 1;
+          v = s.other_vertex(pe, v);
+          sep.points.push_back(point(v));
+        }
+        out.separatrices.push_back(std::move(sep));
+      }
+      for (int side = 0; side < 2; ++side) {
+        const int f0 = s.edge_faces[e][side];
+        Separatrix sep;
+        sep.ascending = true;
+        sep.points.push_back(edge_mid(e));
+        ascend(s, g, f0, &path);
+        int entry = e;
+        for (int f : path) {
+          step_blocked[3 * f + s.local_edge(f, entry)] = 1;
+          sep.points.push_back(face_center(f));
+          const int exit = g.face_pair[f];
+          if (exit < 0) break;
+          step_blocked[3 * f + s.local_edge(f, exit)] = 1;
+          sep.points.push_back(edge_mid(exit));
+          entry = exit;
+        }
+        out.separatrices.push_back(std::move(sep));
+      }
+    }
+  }
+  ctx.check_cancelled();
+
+  // 4. MS cells over face corners.
+  ctx.progress(0.45, "cells");
+  std::vector<int> dmin(ns, -1), dmax(nf, -1);
+  {
+    std::vector<int> stack;
+    for (int v = 0; v < ns; ++v) {
+      int x = v;
+      stack.clear();
+      while (dmin[x] < 0 && g.vertex_pair[x] >= 0) {
+        stack.push_back(x);
+        x = s.other_vertex(g.vertex_pair[x], x);
+      }
+      const int d = dmin[x] >= 0 ? dmin[x] : x;
+      dmin[x] = d;
+      for (int y : stack) dmin[y] = d;
+    }
+    for (int f = 0; f < nf; ++f) {
+      int x = f;
+      stack.clear();
+      while (dmax[x] < 0 && g.face_pair[x] >= 0) {
+        stack.push_back(x);
+        x = s.other_face(g.face_pair[x], x);
+      }
+      const int d = dmax[x] >= 0 ? dmax[x] : x;
+      dmax[x] = d;
+      for (int y : stack) dmax[y] = d;
+    }
+  }
+  const int ncorner = 3 * nf;
+  auto corner_vertex = [&](int c) { return s.face_vertices[c / 3][c % 3]; };
+  auto same_label = [&](int c1, int c2) {
+    return dmin[corner_vertex(c1)] == dmin[corner_vertex(c2)] && dmax[c1 / 3] == dmax[c2 / 3];
+  };
+  std::vector<int> parent(ncorner);
+  std::iota(parent.begin(), parent.end(), 0);
+  for (int f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int c1 = 3 * f + k, c2 = 3 * f + (k + 1) % 3;
+      if (!step_blocked[c1] && same_label(c1, c2)) unite(parent, c1, c2);
+    }
+  auto corner_of = [&](int f, int v) {
+    for (int k = 0; k < 3; ++k)
+      if (s.face_vertices[f][k] == v) return 3 * f + k;
+    return -1;
+  };
+  for (int e = 0; e < ne; ++e) {
+    if (s.edge_on_boundary(e) || edge_sep[e]) continue;
+    const int f = s.edge_faces[e][0], h = s.edge_faces[e][1];
+    for (int v : s.edge_vertices[e]) {
+      const int c1 = corner_of(f, v), c2 = corner_of(h, v);
+      if (same_label(c1, c2)) unite(parent, c1, c2);
+    }
+  }
+  std::vector<int> corner_cell(ncorner, -1);
+  std::vector<Cell> cells;
+  for (int c = 0; c < ncorner; ++c) {
+    const int r = find_root(parent, c);
+    if (corner_cell[r] < 0) {
+      corner_cell[r] = static_cast<int>(cells.size());
+      Cell cell;
+      cell.min_vertex = dmin[corner_vertex(c)];
+      cell.max_face = dmax[c / 3];
+      cell.max_vertex = highest_vertex(s, rank, cell.max_face);
+      cells.push_back(cell);
+    }
+    const int id = corner_cell[r];
+    corner_cell[c] = id;
+    Cell& cell = cells[id];
+    ++cell.corners;
+    if (corner_vertex(c) == cell.min_vertex) cell.touches_min = true;
+    if (corner_vertex(c) == cell.max_vertex) cell.touches_max = true;
+  }
+  out.cells = static_cast<int>(cells.size());
+  ctx.check_cancelled();
+
+  // Cut segments between consecutive nodes.
+  std::vector<int> out_boundary(ns, -1);
+  for (int e = 0; e < ne; ++e)
+    if (s.edge_on_boundary(e)) out_boundary[s.edge_vertices[e][0]] = e;
+  std::vector<BoundarySegment> segments;
+  std::vector<int> seg_of_edge(ne, -1);
+  auto trace_segment = [&](int start) {
+    BoundarySegment seg;
+    seg.vertices.push_back(start);
+    int v = start;
+    for (;;) {
+      const int e = out_boundary[v];
+      if (e < 0 || seg_of_edge[e] >= 0) break;
+      seg_of_edge[e] = static_cast<int>(segments.size());
+      seg.edges.push_back(e);
+      v = s.edge_vertices[e][1];
+      seg.vertices.push_back(v);
+      if (is_node[v]) break;
+    }
+    if (!seg.edges.empty()) segments.push_back(std::move(seg));
+  };
+  for (int v = 0; v < ns; ++v)
+    if (s.on_boundary[v] && is_node[v]) trace_segment(v);
+  for (int e = 0; e < ne; ++e)  // cut loops without nodes (not expected)
+    if (s.edge_on_boundary(e) && seg_of_edge[e] < 0) trace_segment(s.edge_vertices[e][0]);
+  for (int e = 0; e < ne; ++e) {
+    if (!s.edge_on_boundary(e)) continue;
+    const int seg = seg_of_edge[e];
+    const int f = s.edge_faces[e][0];
+    const int k = s.local_edge(f, e);
+    const int a = segments[seg].vertices.front(), b = segments[seg].vertices.back();
+    for (int c : {3 * f + k, 3 * f + (k + 1) % 3}) {
+      Cell& cell = cells[corner_cell[c]];
+      if ((cell.min_vertex == a && cell.max_vertex == b) || (cell.min_vertex == b && cell.max_vertex == a))
+        cell.boundary_segment = seg;
+    }
+  }
+
+  // 5. Diagonals.
+  ctx.progress(0.55, "diagonals");
+  std::vector<double> edge_length(ne);
+  for (int e = 0; e < ne; ++e) edge_length[e] = (point(s.edge_vertices[e][0]) - point(s.edge_vertices[e][1])).norm();
+  auto edge_in_cell = [&](int e, int cell) {
+    for (int f : s.edge_faces[e]) {
+      if (f < 0) continue;
+      const int k = s.local_edge(f, e);
+      if (corner_cell[3 * f + k] == cell && corner_cell[3 * f + (k + 1) % 3] == cell) return true;
+    }
+    return false;
+  };
+  std::vector<uint8_t> vertex_used(ns, 0);
+  std::vector<int> diag_of_edge(ne, -1);
+  std::vector<std::vector<int>> diagonals;  // cut-vertex paths, min -> max
+  std::vector<double> dist(ns, std::numeric_limits<double>::infinity());
+  std::vector<int> prev_edge(ns, -1);
+  std::vector<int> touched;
+  std::vector<int> cell_order;
+  for (int c = 0; c < static_cast<int>(cells.size()); ++c)
+    if (cells[c].boundary_segment < 0) cell_order.push_back(c);
+  std::stable_sort(cell_order.begin(), cell_order.end(), [&](int a, int b) {
+    const bool pa = cells[a].touches_min && cells[a].touches_max;
+    const bool pb = cells[b].touches_min && cells[b].touches_max;
+    return pa > pb;
+  });
+  using QItem = std::pair<double, int>;
+  for (size_t oi = 0; oi < cell_order.size(); ++oi) {
+    if ((oi & 0xff) == 0) {
+      ctx.check_cancelled();
+      ctx.progress(0.55 + 0.3 * static_cast<double>(oi) / static_cast<double>(cell_order.size()), "diagonals");
+    }
+    const int c = cell_order[oi];
+    Cell& cell = cells[c];
+    const int src = cell.min_vertex, dst = cell.max_vertex;
+    auto blocked = [&](int v) {
+      if (v == src || v == dst) return false;
+      return vertex_used[v] || is_node[v] || s.on_boundary[v];
+    };
+    std::priority_queue<QItem, std::vector<QItem>, std::greater<QItem>> pq;
+    dist[src] = 0;
+    touched.push_back(src);
+    pq.push({0.0, src});
+    bool found = false;
+    while (!pq.empty()) {
+      const auto [d, v] = pq.top();
+      pq.pop();
+      if (d > dist[v]) continue;
+      if (v == dst) {
+        found = true;
+        break;
+      }
+      for (int i = s.vertex_edge_offset[v]; i < s.vertex_edge_offset[v + 1]; ++i) {
+        const int e = s.vertex_edges[i];
+        if (s.edge_on_boundary(e) || diag_of_edge[e] >= 0) continue;
+        const int w = s.other_vertex(e, v);
+        if (blocked(w)) continue;
+        const double nd = d + edge_length[e] * (edge_in_cell(e, c) ? 1.0 : options.outside_cell_penalty);
+        if (nd < dist[w]) {
+          if (std::isinf(dist[w])) touched.push_back(w);
+          dist[w] = nd;
+          prev_edge[w] = e;
+          pq.push({nd, w});
+        }
+      }
+    }
+    if (found) {
+      std::vector<int> path{dst};
+      for (int v = dst; v != src;) {
+        v = s.other_vertex(prev_edge[v], v);
+        path.push_back(v);
+      }
+      std::reverse(path.begin(), path.end());
+      const int id = static_cast<int>(diagonals.size());
+      for (size_t i = 0; i + 1 < path.size(); ++i) {
+        diag_of_edge[prev_edge[path[i + 1]]] = id;
+        if (i > 0) vertex_used[path[i]] = 1;
+      }
+      diagonals.push_back(std::move(path));
+      cell.diagonal = id;
+    } else {
+      ++out.failed_diagonals;
+    }
+    for (int v : touched) dist[v] = std::numeric_limits<double>::infinity(), prev_edge[v] = -1;
+    touched.clear();
+  }
+  if (out.failed_diagonals > 0) ctx.log().warn("msc: {} cells have no routable diagonal", out.failed_diagonals);
+
+  // 6. Charts.
+  ctx.progress(0.85, "charts");
+  std::vector<int> fparent(nf);
+  std::iota(fparent.begin(), fparent.end(), 0);
+  for (int e = 0; e < ne; ++e)
+    if (!s.edge_on_boundary(e) && diag_of_edge[e] < 0) unite(fparent, s.edge_faces[e][0], s.edge_faces[e][1]);
+  std::vector<std::vector<int>> components;
+  {
+    std::vector<int> comp_of(nf, -1);
+    for (int f = 0; f < nf; ++f) {
+      const int r = find_root(fparent, f);
+      if (comp_of[r] < 0) comp_of[r] = static_cast<int>(components.size()), components.emplace_back();
+      components[comp_of[r]].push_back(f);
+    }
+  }
+  std::vector<int> node_of_mesh_vertex(nv, -1);
+  auto node_id = [&](int cut_vertex) {
+    const int mv = s.mesh_vertex[cut_vertex];
+    if (node_of_mesh_vertex[mv] < 0) {
+      node_of_mesh_vertex[mv] = static_cast<int>(out.nodes.size());
+      QuasiDualNode n;
+      n.vertex = mv;
+      n.is_maximum = mesh_kind[mv] > 0 || (mesh_kind[mv] == 0 && fx.node[mv] > 0);
+      out.nodes.push_back(n);
+    }
+    return node_of_mesh_vertex[mv];
+  };
+  std::vector<int> edge_of_diagonal(diagonals.size(), -1);
+  std::map<std::pair<int, int>, int> edge_of_segment_key;
+  auto mesh_path = [&](const std::vector<int>& cut_path) {
+    std::vector<int> p(cut_path.size());
+    for (size_t i = 0; i < p.size(); ++i) p[i] = s.mesh_vertex[cut_path[i]];
+    return p;
+  };
+  auto qd_edge_of_diagonal = [&](int d) {
+    if (edge_of_diagonal[d] < 0) {
+      QuasiDualEdge qe;
+      qe.from = node_id(diagonals[d].front());
+      qe.to = node_id(diagonals[d].back());
+      qe.vertices = mesh_path(diagonals[d]);
+      edge_of_diagonal[d] = static_cast<int>(out.edges.size());
+      out.edges.push_back(std::move(qe));
+    }
+    return edge_of_diagonal[d];
+  };
+  auto qd_edge_of_segment = [&](int sg) {
+    std::vector<int> p = mesh_path(segments[sg].vertices);
+    std::vector<int> r(p.rbegin(), p.rend());
+    if (std::make_pair(r[0], r[1]) < std::make_pair(p[0], p[1])) p.swap(r);
+    const auto key = std::make_pair(p[0], p[1]);
+    auto it = edge_of_segment_key.find(key);
+    if (it != edge_of_segment_key.end()) return it->second;
+    QuasiDualEdge qe;
+    const int a = segments[sg].vertices.front(), b = segments[sg].vertices.back();
+    const bool same_dir = s.mesh_vertex[a] == p.front();
+    qe.from = node_id(same_dir ? a : b);
+    qe.to = node_id(same_dir ? b : a);
+    qe.vertices = std::move(p);
+    qe.on_feature = true;
+    const int id = static_cast<int>(out.edges.size());
+    out.edges.push_back(std::move(qe));
+    edge_of_segment_key.emplace(key, id);
+    return id;
+  };
+
+  struct Halfedge {
+    int from, to, edge;
+  };
+  std::vector<int> seen_vertex(ns, -1), seen_edge(ne, -1);
+  std::vector<int> out_half(ns, -1);
+  for (size_t ci = 0; ci < components.size(); ++ci) {
+    if ((ci & 0xff) == 0) ctx.check_cancelled();
+    const std::vector<int>& faces = components[ci];
+    const int tag = static_cast<int>(ci);
+    std::string reason;
+    int nvc = 0, nec = 0;
+    std::vector<Halfedge> border;
+    for (int f : faces)
+      for (int k = 0; k < 3; ++k) {
+        const int v = s.face_vertices[f][k], e = s.face_edges[f][k];
+        if (seen_vertex[v] != tag) seen_vertex[v] = tag, ++nvc;
+        if (seen_edge[e] != tag) seen_edge[e] = tag, ++nec;
+        if (s.edge_on_boundary(e) || diag_of_edge[e] >= 0)
+          border.push_back({v, s.face_vertices[f][(k + 1) % 3], e});
+      }
+    const int euler = nvc - nec + static_cast<int>(faces.size());
+    if (euler != 1) reason = "not a disk (Euler characteristic " + std::to_string(euler) + ")";
+    // One simple boundary loop.
+    std::vector<int> loop;  // indices into border, in order
+    if (reason.empty()) {
+      for (size_t i = 0; i < border.size(); ++i) {
+        if (out_half[border[i].from] >= 0) {
+          reason = "boundary pinched at vertex " + std::to_string(s.mesh_vertex[border[i].from]);
+          break;
+        }
+        out_half[border[i].from] = static_cast<int>(i);
+      }
+      if (reason.empty() && !border.empty()) {
+        int i = 0;
+        do {
+          loop.push_back(i);
+          i = out_half[border[i].to];
+        } while (i >= 0 && i != 0 && loop.size() <= border.size());
+        if (i != 0 || loop.size() != border.size()) reason = "more than one boundary loop";
+      }
+      if (border.empty()) reason = "a closed surface without chart sides";
+      for (const Halfedge& h : border) out_half[h.from] = -1;
+    }
+    std::vector<int> corner_pos;
+    if (reason.empty()) {
+      for (size_t i = 0; i < loop.size(); ++i)
+        if (is_node[border[loop[i]].from]) corner_pos.push_back(static_cast<int>(i));
+      if (corner_pos.size() != 4) reason = std::to_string(corner_pos.size()) + " corners instead of 4";
+    }
+    Chart chart;
+    std::array<int, 4> corner_cut{};
+    if (reason.empty()) {
+      std::array<int, 4> mesh_corner{};
+      for (int k = 0; k < 4; ++k) {
+        corner_cut[k] = border[loop[corner_pos[k]]].from;
+        mesh_corner[k] = s.mesh_vertex[corner_cut[k]];
+      }
+      for (int a = 0; a < 4 && reason.empty(); ++a)
+        for (int b = a + 1; b < 4; ++b)
+          if (mesh_corner[a] == mesh_corner[b]) reason = "corner " + std::to_string(mesh_corner[a]) + " repeats";
+    }
+    std::array<std::pair<bool, int>, 4> side_source{};  // (diagonal?, diagonal or segment id)
+    if (reason.empty()) {
+      const int n = static_cast<int>(loop.size());
+      for (int k = 0; k < 4 && reason.empty(); ++k) {
+        const int p0 = corner_pos[k], p1 = k + 1 < 4 ? corner_pos[k + 1] : corner_pos[0] + n;
+        const int e0 = border[loop[p0 % n]].edge;
+        const bool diag = diag_of_edge[e0] >= 0;
+        const int id = diag ? diag_of_edge[e0] : seg_of_edge[e0];
+        bool whole = true;
+        for (int p = p0; p < p1; ++p) {
+          const int e = border[loop[p % n]].edge;
+          if ((diag_of_edge[e] >= 0) != diag || (diag ? diag_of_edge[e] : seg_of_edge[e]) != id) whole = false;
+        }
+        const size_t expected = diag ? diagonals[id].size() - 1 : segments[id].edges.size();
+        if (!whole || static_cast<size_t>(p1 - p0) != expected) {
+          reason = "side " + std::to_string(k) + " is not one whole quasi-dual edge";
+          break;
+        }
+        side_source[k] = {diag, id};
+      }
+    }
+    if (reason.empty()) {
+      for (int k = 0; k < 4; ++k) chart.corners[k] = node_id(corner_cut[k]);
+      for (int k = 0; k < 4; ++k) {
+        const auto [diag, id] = side_source[k];
+        chart.sides[k] = diag ? qd_edge_of_diagonal(id) : qd_edge_of_segment(id);
+        chart.reversed[k] = out.edges[chart.sides[k]].from != chart.corners[k];
+      }
+      chart.faces = faces;
+      const int id = static_cast<int>(out.charts.size());
+      for (int f : faces) out.face_chart[f] = id;
+      out.charts.push_back(std::move(chart));
+    } else {
+      out.invalid_regions.push_back(faces);
+      out.invalid_reasons.push_back(reason);
+    }
+  }
+  if (!out.invalid_regions.empty())
+    ctx.log().warn("msc: {} of {} charts are invalid (first: {})", out.invalid_regions.size(),
+                   components.size(), out.invalid_reasons.front());
+  ctx.progress(1.0, std::to_string(out.charts.size()) + " charts");
+  return out;
+}
+
+}  // namespace wq
