@@ -87,6 +87,9 @@ std::vector<std::array<int64_t, 3>> fan_triangles(const PolygonSoup& s, bool& al
 std::unique_ptr<draco::Mesh> build_mesh(const PolygonSoup& s, const std::vector<std::array<int64_t, 3>>& tris,
                                         bool compact) {
   auto mesh = std::make_unique<draco::Mesh>();
+  // Geometry metadata first: AddMetadata replaces it, attribute metadata included.
+  mesh->AddMetadata(std::make_unique<draco::GeometryMetadata>());
+  mesh->metadata()->AddEntryString(kLayoutKey, compact ? kCompactLayout : kExactLayout);
   const auto nv = static_cast<uint32_t>(s.points.size());
   mesh->set_num_points(nv);
   draco::GeometryAttribute pos;
@@ -183,8 +186,7 @@ std::string encode_draco(const PolygonSoup& soup, const DracoOptions& opt) {
   const bool compact = opt.mode == DracoOptions::Compact;
   auto mesh = build_mesh(soup, tris, compact);
 
-  auto md = std::make_unique<draco::GeometryMetadata>();
-  md->AddEntryString(kLayoutKey, compact ? kCompactLayout : kExactLayout);
+  draco::GeometryMetadata* md = mesh->metadata();
   if (!all_triangles) {
     std::vector<uint8_t> counts;
     for (const auto& p : soup.polygons) put_varint(counts, p.size());
@@ -245,7 +247,6 @@ std::string encode_draco(const PolygonSoup& soup, const DracoOptions& opt) {
     md->AddEntryBinary("triangle_turns", turns);
     md->AddEntryInt("vertex_count", static_cast<int32_t>(std::min<size_t>(soup.points.size(), INT32_MAX)));
   }
-  mesh->AddMetadata(std::move(md));
   return encode_buffer(*mesh, opt);
 }
 

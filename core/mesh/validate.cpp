@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <climits>
 #include <cstring>
 #include <numeric>
 #include <sstream>
@@ -80,27 +81,39 @@ double min_corner_angle(const std::vector<Eigen::Vector3d>& pts, const int64_t* 
 
 // One use of an undirected edge lo < hi by a face, forward when the face runs lo -> hi.
 struct EdgeUse {
-  int64_t lo, hi;
-  uint32_t face;
-  bool forward;
+  int32_t lo, hi;
+  uint32_t face : 31;
+  uint32_t forward : 1;
   bool operator<(const EdgeUse& o) const {
     return lo != o.lo ? lo < o.lo : hi != o.hi ? hi < o.hi : face < o.face;
   }
 };
 
 std::vector<EdgeUse> edge_uses(const Faces& F) {
-  std::vector<EdgeUse> uses;
-  uses.reserve(F.corners.size());
-  for (size_t f = 0; f < F.size(); ++f) {
-    const int64_t* c = F.begin(f);
-    const size_t n = F.degree(f);
-    for (size_t i = 0; i < n; ++i) {
-      int64_t a = c[i], b = c[(i + 1) % n];
-      if (a == b) continue;  // a repeated index is no edge
-      uses.push_back({std::min(a, b), std::max(a, b), uint32_t(f), a < b});
+  // Bucket by the lower vertex (counting sort), then sort each small bucket.
+  int64_t max_v = -1;
+  for (int64_t v : F.corners) max_v = std::max(max_v, v);
+  std::vector<uint32_t> start(size_t(max_v + 2), 0);
+  size_t total = 0;
+  auto each = [&](auto&& fn) {
+    for (size_t f = 0; f < F.size(); ++f) {
+      const int64_t* c = F.begin(f);
+      const size_t n = F.degree(f);
+      for (size_t i = 0; i < n; ++i) {
+        const int64_t a = c[i], b = c[(i + 1) % n];
+        if (a != b) fn(a, b, uint32_t(f));  // a repeated index is no edge
+      }
     }
-  }
-  std::sort(uses.begin(), uses.end());
+  };
+  each([&](int64_t a, int64_t b, uint32_t) { ++start[size_t(std::min(a, b)) + 1], ++total; });
+  for (size_t v = 1; v < start.size(); ++v) start[v] += start[v - 1];
+  std::vector<EdgeUse> uses(total);
+  std::vector<uint32_t> fill(start.begin(), start.end() - 1);
+  each([&](int64_t a, int64_t b, uint32_t f) {
+    uses[fill[size_t(std::min(a, b))]++] = {int32_t(std::min(a, b)), int32_t(std::max(a, b)), f, a < b};
+  });
+  for (size_t v = 0; v + 1 < start.size(); ++v)
+    if (start[v + 1] - start[v] > 1) std::sort(uses.begin() + start[v], uses.begin() + start[v + 1]);
   return uses;
 }
 
@@ -117,60 +130,60 @@ void for_each_edge(const std::vector<EdgeUse>& uses, Fn fn) {
 
 // Number of edge-connected fans of faces around each vertex (0 if unused).
 std::vector<int> fans_per_vertex(const Faces& F, size_t nv) {
-  // (vertex, neighbour, face) for both neighbours of every corner, plus a
-  // (vertex, -1, face) entry so faces without a proper edge at v still count.
+  // For every corner at v: (neighbour, face) for both neighbours, plus
+  // (-1, face) so that faces without a proper edge at v still count.
+  // Bucketed by v (counting sort); indices fit in 32 bits (checked by callers).
   struct Entry {
-    int64_t v, w;
+    int32_t w;
     uint32_t f;
   };
-  std::vector<Entry> e;
-  e.reserve(F.corners.size() * 3);
-  for (size_t f = 0; f < F.size(); ++f) {
-    const int64_t* c = F.begin(f);
-    const size_t n = F.degree(f);
-    for (size_t i = 0; i < n; ++i) {
-      const int64_t v = c[i], p = c[(i + n - 1) % n], q = c[(i + 1) % n];
-      e.push_back({v, -1, uint32_t(f)});
-      if (p != v) e.push_back({v, p, uint32_t(f)});
-      if (q != v) e.push_back({v, q, uint32_t(f)});
+  std::vector<uint32_t> start(nv + 1, 0);
+  auto each = [&](auto&& fn) {
+    for (size_t f = 0; f < F.size(); ++f) {
+      const int64_t* c = F.begin(f);
+      const size_t n = F.degree(f);
+      for (size_t i = 0; i < n; ++i) {
+        const int64_t v = c[i], p = c[(i + n - 1) % n], q = c[(i + 1) % n];
+        fn(v, Entry{-1, uint32_t(f)});
+        if (p != v) fn(v, Entry{int32_t(p), uint32_t(f)});
+        if (q != v) fn(v, Entry{int32_t(q), uint32_t(f)});
+      }
     }
+  };
+  each([&](int64_t v, const Entry&) { ++start[size_t(v) + 1]; });
+  for (size_t v = 1; v <= nv; ++v) start[v] += start[v - 1];
+  std::vector<Entry> e(start[nv]);
+  {
+    std::vector<uint32_t> fill(start.begin(), start.end() - 1);
+    each([&](int64_t v, const Entry& x) { e[fill[size_t(v)]++] = x; });
   }
-  std::sort(e.begin(), e.end(), [](const Entry& a, const Entry& b) {
-    return a.v != b.v ? a.v < b.v : a.w != b.w ? a.w < b.w : a.f < b.f;
-  });
+  // Union-find over global face ids, reset after each vertex.
+  std::vector<uint32_t> parent(F.size());
+  std::iota(parent.begin(), parent.end(), 0u);
+  auto find = [&](uint32_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
   std::vector<int> fans(nv, 0);
-  std::vector<uint32_t> faces;
-  std::vector<size_t> parent;
-  for (size_t i = 0; i < e.size();) {
-    size_t j = i;
-    while (j < e.size() && e[j].v == e[i].v) ++j;
-    faces.clear();
-    for (size_t k = i; k < j; ++k) faces.push_back(e[k].f);
-    std::sort(faces.begin(), faces.end());
-    faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
-    parent.resize(faces.size());
-    std::iota(parent.begin(), parent.end(), size_t(0));
-    auto local = [&](uint32_t f) { return size_t(std::lower_bound(faces.begin(), faces.end(), f) - faces.begin()); };
-    auto find = [&](size_t x) {
-      while (parent[x] != x) x = parent[x] = parent[parent[x]];
-      return x;
-    };
-    size_t groups = faces.size();
-    for (size_t k = i; k < j;) {
-      size_t m = k + 1;
-      while (m < j && e[m].w == e[k].w) ++m;
-      if (e[k].w >= 0)
-        for (size_t t = k + 1; t < m; ++t) {
-          size_t a = find(local(e[k].f)), b = find(local(e[t].f));
-          if (a != b) {
-            parent[a] = b;
-            --groups;
-          }
-        }
+  for (size_t v = 0; v < nv; ++v) {
+    const auto b = e.begin() + start[v], end = e.begin() + start[v + 1];
+    if (b == end) continue;
+    std::sort(b, end, [](const Entry& x, const Entry& y) { return x.w != y.w ? x.w < y.w : x.f < y.f; });
+    int groups = 0;
+    auto k = b;
+    for (; k != end && k->w == -1; ++k)
+      if (k == b || k->f != (k - 1)->f) ++groups;  // distinct faces at v
+    while (k != end) {
+      auto m = k + 1;
+      while (m != end && m->w == k->w) ++m;
+      for (auto t = k + 1; t != m; ++t) {
+        const uint32_t x = find(k->f), y = find(t->f);
+        if (x != y) parent[x] = y, --groups;
+      }
       k = m;
     }
-    fans[size_t(e[i].v)] = int(groups);
-    i = j;
+    for (auto t = b; t != end; ++t) parent[t->f] = t->f;
+    fans[v] = groups;
   }
   return fans;
 }
@@ -342,41 +355,20 @@ std::string list_edges(const EdgeFinding& f) {
 std::vector<int64_t> weld_clusters(const std::vector<Eigen::Vector3d>& pts, const Eigen::Vector3d& lo, double tol) {
   const size_t n = pts.size();
   UnionFind uf(n);
-  if (tol > 0) {
-    struct CellHash {
-      size_t operator()(const std::array<int64_t, 3>& k) const {
-        return size_t(k[0] * 73856093LL) ^ size_t(k[1] * 19349663LL) ^ size_t(k[2] * 83492791LL);
-      }
-    };
-    std::unordered_map<std::array<int64_t, 3>, std::vector<uint32_t>, CellHash> grid;
-    grid.reserve(n);
-    auto cell = [&](const Eigen::Vector3d& p) {
-      Eigen::Vector3d q = (p - lo) / tol;
-      return std::array<int64_t, 3>{int64_t(std::floor(q[0])), int64_t(std::floor(q[1])), int64_t(std::floor(q[2]))};
-    };
-    const double tol2 = tol * tol;
-    for (size_t i = 0; i < n; ++i) {
-      if (!pts[i].allFinite()) continue;
-      const auto c = cell(pts[i]);
-      for (int dx = -1; dx <= 1; ++dx)
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dz = -1; dz <= 1; ++dz) {
-            auto it = grid.find({c[0] + dx, c[1] + dy, c[2] + dz});
-            if (it == grid.end()) continue;
-            for (uint32_t j : it->second)
-              if ((pts[j] - pts[i]).squaredNorm() <= tol2) uf.unite(i, j);
-          }
-      grid[c].push_back(uint32_t(i));
-    }
-  } else {
-    // Degenerate bounding box: weld bit-identical points only.
-    std::vector<uint32_t> order(n);
-    std::iota(order.begin(), order.end(), 0u);
-    auto less = [&](uint32_t a, uint32_t b) { return std::memcmp(pts[a].data(), pts[b].data(), 24) < 0; };
-    std::sort(order.begin(), order.end(), less);
-    for (size_t k = 1; k < n; ++k)
-      if (pts[order[k]].allFinite() && std::memcmp(pts[order[k]].data(), pts[order[k - 1]].data(), 24) == 0)
-        uf.unite(order[k], order[k - 1]);
+  (void)lo;
+  // Sweep along x: only points within tol in x can be within tol.
+  std::vector<uint32_t> order;
+  order.reserve(n);
+  for (uint32_t i = 0; i < n; ++i)
+    if (pts[i].allFinite()) order.push_back(i);
+  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
+    return pts[a][0] != pts[b][0] ? pts[a][0] < pts[b][0] : a < b;
+  });
+  const double tol2 = tol * tol;
+  for (size_t k = 0; k < order.size(); ++k) {
+    const Eigen::Vector3d& p = pts[order[k]];
+    for (size_t m = k + 1; m < order.size() && pts[order[m]][0] - p[0] <= tol; ++m)
+      if ((pts[order[m]] - p).squaredNorm() <= tol2) uf.unite(order[k], order[m]);
   }
   std::vector<int64_t> rep(n);
   for (size_t i = 0; i < n; ++i) rep[i] = int64_t(uf.find(i));
@@ -390,6 +382,9 @@ struct Prepared {
 };
 
 Prepared run_validation(const PolygonSoup& soup, const RepairOptions& opt) {
+  // The edge and fan tables use 32-bit indices.
+  detail::check_limit(soup.points.size(), INT32_MAX, "vertices", "32-bit index range");
+  detail::check_limit(soup.polygons.size(), INT32_MAX, "faces", "32-bit index range");
   Prepared P;
   MeshFindings& m = P.findings;
   m.sharp_angle_degrees = opt.sharp_angle_degrees;
@@ -397,6 +392,13 @@ Prepared run_validation(const PolygonSoup& soup, const RepairOptions& opt) {
   const size_t nv = pts.size();
   const auto nvi = int64_t(nv);
 
+  // The bounding box (and so every relative tolerance) is that of the
+  // vertices faces use; stray unreferenced points must not shrink tolerances.
+  std::vector<char> in_face(nv, 0);
+  bool any_referenced = false;
+  for (const auto& p : soup.polygons)
+    for (int64_t i : p)
+      if (i >= 0 && i < nvi) in_face[size_t(i)] = 1, any_referenced = true;
   bool any_finite = false;
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(HUGE_VAL), hi = Eigen::Vector3d::Constant(-HUGE_VAL);
   for (size_t v = 0; v < nv; ++v) {
@@ -404,6 +406,7 @@ Prepared run_validation(const PolygonSoup& soup, const RepairOptions& opt) {
       m.nonfinite_vertices.add(int64_t(v), opt.max_listed);
       continue;
     }
+    if (any_referenced && !in_face[v]) continue;
     any_finite = true;
     lo = lo.cwiseMin(pts[v]);
     hi = hi.cwiseMax(pts[v]);
@@ -434,9 +437,16 @@ Prepared run_validation(const PolygonSoup& soup, const RepairOptions& opt) {
       m.too_few_corner_faces.add(int64_t(f), opt.max_listed);
       continue;
     }
-    std::vector<int64_t> s(p);
-    std::sort(s.begin(), s.end());
-    if (std::adjacent_find(s.begin(), s.end()) != s.end()) {
+    bool repeated = false;
+    if (p.size() <= 16) {
+      for (size_t a = 0; a < p.size() && !repeated; ++a)
+        for (size_t b = a + 1; b < p.size(); ++b) repeated = repeated || p[a] == p[b];
+    } else {
+      std::vector<int64_t> s(p);
+      std::sort(s.begin(), s.end());
+      repeated = std::adjacent_find(s.begin(), s.end()) != s.end();
+    }
+    if (repeated) {
       m.repeated_index_faces.add(int64_t(f), opt.max_listed);
       continue;
     }
