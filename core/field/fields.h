@@ -12,25 +12,65 @@
 
 namespace wq {
 
+// Which curl condition the size-field rows enforce (ALGORITHM.md §0 errata 1
+// and 2). Only Corrected is right; the printed variants exist so the annulus
+// test can show what the paper's equations would give.
+enum class CurlConvention {
+  Corrected,       // curl(X/mu) = 0, X with mu and Y with eta
+  PrintedSign,     // eq. 3/6/9 as printed: the opposite sign on log-size
+  PrintedPairing,  // eq. 10 as printed: X with eta, Y with mu
+};
+
 struct FieldOptions {
   double feature_angle_deg = 45.0;   // ZHLB §7
   double corner_angle_deg = 45.0;    // ALGORITHM.md §2 tau_c
   bool dangling_ends_are_corners = false;
-  double curvature_alignment = 0.05;  // t in (A + eps M) u = t M q
+  // Feature chains (not boundaries, not user edges) shorter than this
+  // fraction of the smallest target chart size are dropped (§2 clean-up).
+  double min_feature_chain_fraction = 0.5;
+  double curvature_alignment = 0.05;  // t: curvature fit weight relative to the smoothness
+  // Mean confidence below which the curvature gives no direction and the
+  // smoothest field (smallest eigenvector) is taken instead.
+  double min_mean_curvature_confidence = 0.02;
+  double curvature_confidence_eps = 0.1;  // eps in |k1-k2|/(|k1|+|k2|+eps), unit frame
+  int curvature_rings = 2;                // k-ring of the curvature tensor
+  int smoothest_field_iterations = 30;    // inverse iterations without alignment data
   double stroke_weight = 1e3;         // times max diag(A)
+  // Stroke points farther than this (unit frame, plus two mean edge lengths)
+  // from every vertex are refused.
+  double stroke_max_distance = 0.02;
   double w_size = 1.0;                // w_z
   double w_smooth = 1.0;              // w_s
   double w_aniso = 0.3;               // w_a
   double max_curvature_ratio = 4.0;   // gamma_max
   bool area_weighted_curl = false;    // rows times sqrt|T|
+  CurlConvention curl_convention = CurlConvention::Corrected;
+  // The smoothness L P x of eq. 12 is carried by per-vertex averages a tied
+  // to P x with this weight (times w_s): exact as it grows, and it keeps the
+  // normal equations as sparse as the mesh.
+  double smooth_tie_weight = 1e4;
   double samples_per_chart_side = 8;  // k_s of the refinement bound
   uint64_t max_refined_vertices = 4'000'000;
+  int max_refinement_rounds = 4;
+  bool refine = true;
   // Chart sizes (unit frame) the size fields aim at when no constraint says
   // otherwise: mu along X, eta along Y. Set by the pipeline from the targets
   // and the subdivision (chart = s x quad size).
   double target_mu = 0.05;
   double target_eta = 0.05;
+  // Quads per chart side s (ALGORITHM.md §8a): user sizes are quad edge
+  // lengths in input units and enter as log(s * size * scale).
+  double subdivision = 1.0;
+  // Smallest and largest chart size (unit frame) the output is clamped to.
+  double min_chart_size = 1e-6;
+  double max_chart_size = 1e6;
 };
+
+// Sets options.target_mu/target_eta from constraints.targets (size, size_xy
+// or quads, in input units) and options.subdivision; leaves them alone when
+// no target is given. Throws InvalidInput for a non-positive target.
+void apply_targets(const wavequad::v1::Constraints& constraints, const Surface& surface,
+                   FieldOptions& options);
 
 struct FeaturePolyline {
   std::vector<int> vertices;  // mesh vertex indices along the line
@@ -42,6 +82,9 @@ struct FeatureSet {
   std::vector<uint8_t> vertex_is_feature;  // per vertex
   std::vector<uint8_t> vertex_is_corner;   // per vertex
   std::vector<FeaturePolyline> polylines;
+  // Per vertex: the feature direction in T_v mod pi/2 (the cross is held to
+  // it), NaN at corners and non-feature vertices.
+  std::vector<double> vertex_tangent_angle;
   size_t feature_edge_count() const;
   size_t corner_count() const;
 };
@@ -63,12 +106,22 @@ struct FieldSingularity {
 struct CrossField {
   std::vector<double> vertex_angle;  // psi_v in T_v
   std::vector<FieldSingularity> singularities;
+  std::vector<uint8_t> vertex_is_constrained;  // hard (feature) or stroke vertex
+  // Sum of the singularity indices (Poincare-Hopf: chi on a closed surface).
+  double index_sum() const;
 };
 
 // Per-edge frames in the paper's storage (ALGORITHM.md §0).
 struct EdgeFrames {
   std::vector<double> angle;                   // psi_e in [0, pi/2) from e-hat (v0 -> v1)
   std::vector<std::array<int8_t, 2>> matching;  // kappa(v0,e), kappa(v1,e) in Z_4
+};
+
+// Principal curvatures per vertex (Cohen-Steiner & Morvan normal cycle).
+struct CurvatureField {
+  std::vector<double> k_max, k_min;   // signed, |k_max| >= |k_min|
+  std::vector<double> max_dir_angle;  // direction of k_max in T_v
+  std::vector<double> confidence;     // |k1-k2|/(|k1|+|k2|+eps)
 };
 
 // Log sizes per edge: mu along X[e], eta along Y[e] (unit frame, chart sizes).
@@ -88,6 +141,7 @@ struct FieldResult {
   CrossField cross;
   EdgeFrames frames;
   SizeField sizes;
+  CurvatureField curvature;
   int refinement_rounds = 0;
   int vertices_before_refinement = 0;
 };

@@ -1,0 +1,128 @@
+#include <cmath>
+#include <string>
+
+#include "core/common/errors.h"
+#include "core/field/cross_field.h"
+#include "core/field/curvature.h"
+#include "core/field/features.h"
+#include "core/field/field_constraints.h"
+#include "core/field/fields.h"
+#include "core/field/frames.h"
+#include "core/field/geometry.h"
+#include "core/field/size_field.h"
+#include "core/field/tangent_space.h"
+#include "core/mesh/refine.h"
+
+namespace wq {
+
+void apply_targets(const wavequad::v1::Constraints& c, const Surface& s, FieldOptions& opt) {
+  const auto& t = c.targets();
+  const double unit = s.to_unit.scale * opt.subdivision;
+  switch (t.target_case()) {
+    case wavequad::v1::Targets::kSize:
+      if (!(t.size() > 0) || !std::isfinite(t.size()))
+        throw InvalidInput("constraints.targets.size must be positive");
+      opt.target_mu = opt.target_eta = t.size() * unit;
+      break;
+    case wavequad::v1::Targets::kSizeXy:
+      if (!(t.size_xy().size_x() > 0) || !(t.size_xy().size_y() > 0) ||
+          !std::isfinite(t.size_xy().size_x()) || !std::isfinite(t.size_xy().size_y()))
+        throw InvalidInput("constraints.targets.size_xy needs positive size_x and size_y");
+      opt.target_mu = t.size_xy().size_x() * unit;
+      opt.target_eta = t.size_xy().size_y() * unit;
+      break;
+    case wavequad::v1::Targets::kQuads: {
+      if (t.quads() == 0) throw InvalidInput("constraints.targets.quads must be positive");
+      double area = 0;
+      for (auto f : s.mesh.faces()) area += face_area(s.mesh, f);
+      opt.target_mu = opt.target_eta = std::sqrt(area / t.quads()) * opt.subdivision;
+      break;
+    }
+    default:
+      break;
+  }
+}
+
+namespace {
+
+void check_options(const FieldOptions& o) {
+  auto positive = [](double x, const char* name) {
+    if (!(x > 0) || !std::isfinite(x))
+      throw InvalidInput(std::string("field option ") + name + " must be positive");
+  };
+  positive(o.target_mu, "target_mu");
+  positive(o.target_eta, "target_eta");
+  positive(o.samples_per_chart_side, "samples_per_chart_side");
+  positive(o.subdivision, "subdivision");
+  positive(o.smooth_tie_weight, "smooth_tie_weight");
+  if (o.w_size < 0 || o.w_smooth < 0 || o.w_aniso < 0)
+    throw InvalidInput("field weights w_size, w_smooth, w_aniso must be non-negative");
+  if (o.curvature_rings < 1) throw InvalidInput("field option curvature_rings must be at least 1");
+}
+
+}  // namespace
+
+FieldResult compute_fields(Surface& surface, const wavequad::v1::Constraints& constraints,
+                           const FieldOptions& options, StageContext& ctx) {
+  check_options(options);
+  TriMesh& m = surface.mesh;
+  if (m.n_faces() == 0) throw InvalidInput("fields: the surface has no faces");
+  ResolvedConstraints rc = resolve_constraints(constraints, surface, options);
+  const FieldOptions& opt = rc.options;
+
+  FieldResult r;
+  r.vertices_before_refinement = static_cast<int>(m.n_vertices());
+  r.tangents = build_tangent_spaces(m);
+  r.features = detect_features(m, r.tangents, rc.features, opt);
+  std::vector<uint8_t> forced_corner(m.n_vertices(), 0);
+  for (int v : rc.features.forced_corners) forced_corner[v] = 1;
+
+  const int max_rounds = opt.refine ? std::max(0, opt.max_refinement_rounds) : 0;
+  for (int round = 0;; ++round) {
+    const double base = static_cast<double>(round) / (max_rounds + 1);
+    const double span = 1.0 / (max_rounds + 1);
+    if (round > 0) {
+      r.tangents = build_tangent_spaces(m);
+      forced_corner.resize(m.n_vertices(), 0);
+      finish_features(m, r.tangents, forced_corner, opt, r.features);
+    }
+    ctx.progress(base, "curvature");
+    r.curvature = compute_curvature(m, r.tangents, opt, r.features.edge_is_feature);
+    ctx.check_cancelled();
+    ctx.progress(base + 0.2 * span, "cross field");
+    auto strokes = stroke_targets(rc.strokes, surface, r.tangents, opt.stroke_max_distance);
+    r.cross = compute_cross_field(m, r.tangents, r.features, r.curvature, strokes, opt, ctx);
+    r.frames = compute_edge_frames(m, r.tangents, r.cross.vertex_angle, r.features);
+    ctx.check_cancelled();
+    ctx.progress(base + 0.5 * span, "size field");
+    SizeProblem problem = build_size_problem(rc, surface, r.tangents, r.frames, r.curvature);
+    r.sizes = optimize_size_field(m, r.frames, problem, opt, ctx);
+    if (round >= max_rounds) break;
+
+    // Refinement: every edge at most min(mu, eta) / k_s long.
+    std::vector<double> max_len(m.n_edges());
+    int too_long = 0;
+    for (auto e : m.edges()) {
+      max_len[e.idx()] = std::min(r.sizes.mu(e.idx()), r.sizes.eta(e.idx())) / opt.samples_per_chart_side;
+      too_long += m.calc_edge_length(e) > max_len[e.idx()];
+    }
+    if (too_long == 0) break;
+    ctx.progress(base + 0.9 * span, "refinement");
+    RefineOptions ro;
+    ro.max_vertices = opt.max_refined_vertices;
+    auto tags = rc.vertex_tags();
+    RefineResult rr = refine_to_lengths(surface, max_len, r.features.edge_is_feature, tags, ro, ctx);
+    ++r.refinement_rounds;
+    ctx.log().debug("fields: refinement round {} split {} edges, flipped {} ({} vertices)",
+                    r.refinement_rounds, rr.split_edges, rr.flipped_edges, m.n_vertices());
+  }
+  ctx.progress(1.0, "done");
+  ctx.log().info("fields: {} feature edges, {} corners, {} singularities (index sum {}), "
+                 "curl {:.4g} -> {:.4g}, {} -> {} vertices",
+                 r.features.feature_edge_count(), r.features.corner_count(),
+                 r.cross.singularities.size(), r.cross.index_sum(), r.sizes.curl_before,
+                 r.sizes.curl_after, r.vertices_before_refinement, m.n_vertices());
+  return r;
+}
+
+}  // namespace wq

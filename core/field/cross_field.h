@@ -1,0 +1,28 @@
+#pragma once
+// The smooth cross field (ALGORITHM.md §3.2): Knoppel-style power field on
+// u_v = e^{4 i psi_v}, features as hard constraints, strokes as heavily
+// weighted soft ones, principal directions as a confidence-weighted fit.
+#include <vector>
+
+#include "core/common/context.h"
+#include "core/field/fields.h"
+
+namespace wq {
+
+// A wanted cross direction at a vertex (angle in T_v), from a stroke.
+struct DirectionTarget {
+  int vertex = -1;
+  double angle = 0.0;
+  double weight = 1.0;  // relative; scaled by options.stroke_weight * max diag(A)
+};
+
+CrossField compute_cross_field(const TriMesh& mesh, const TangentSpaces& tangents,
+                               const FeatureSet& features, const CurvatureField& curvature,
+                               const std::vector<DirectionTarget>& strokes,
+                               const FieldOptions& options, StageContext& ctx);
+
+// Face indices of the cross field psi (ALGORITHM.md §3.2), nonzero ones only.
+std::vector<FieldSingularity> find_singularities(const TriMesh& mesh, const TangentSpaces& tangents,
+                                                 const std::vector<double>& vertex_angle);
+
+}  // namespace wq

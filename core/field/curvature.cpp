@@ -1,0 +1,110 @@
+#include "core/field/curvature.h"
+
+#include <Eigen/Eigenvalues>
+
+#include "core/field/geometry.h"
+#include "core/field/tangent_space.h"
+
+namespace wq {
+
+double normal_curvature(const CurvatureField& k, int v, double a) {
+  double c = std::cos(a - k.max_dir_angle[v]);
+  return k.k_max[v] * c * c + k.k_min[v] * (1 - c * c);
+}
+
+CurvatureField compute_curvature(const TriMesh& m, const TangentSpaces& ts, const FieldOptions& opt,
+                                 const std::vector<uint8_t>& skip_edges) {
+  const int nv = static_cast<int>(m.n_vertices());
+  CurvatureField k;
+  k.k_max.assign(nv, 0.0);
+  k.k_min.assign(nv, 0.0);
+  k.max_dir_angle.assign(nv, 0.0);
+  k.confidence.assign(nv, 0.0);
+
+  // Per edge: beta |e| e e^T (signed dihedral angle, positive when convex).
+  std::vector<Eigen::Matrix3d> edge_tensor(m.n_edges(), Eigen::Matrix3d::Zero());
+  for (auto e : m.edges()) {
+    if (m.is_boundary(e) || (!skip_edges.empty() && skip_edges[e.idx()])) continue;
+    auto h = m.halfedge_handle(e, 0);
+    Eigen::Vector3d n0 = face_normal(m, m.face_handle(h));
+    Eigen::Vector3d n1 = face_normal(m, m.face_handle(m.opposite_halfedge_handle(h)));
+    Eigen::Vector3d d = halfedge_vector(m, h);
+    double len = d.norm();
+    if (len == 0) continue;
+    d /= len;
+    Eigen::Vector3d c = n0.cross(n1);
+    double beta = std::atan2(c.norm(), n0.dot(n1));
+    if (c.dot(d) < 0) beta = -beta;
+    edge_tensor[e.idx()] = beta * len * d * d.transpose();
+  }
+  std::vector<double> face_areas(m.n_faces());
+  for (auto f : m.faces()) face_areas[f.idx()] = face_area(m, f);
+  const auto normals = vertex_normals(m);
+
+  // k-ring gathering with stamps, so each vertex costs its neighbourhood only.
+  std::vector<int> vstamp(nv, -1), estamp(m.n_edges(), -1), fstamp(m.n_faces(), -1);
+  std::vector<int> ring, next;
+  for (int v = 0; v < nv; ++v) {
+    auto vh = TriMesh::VertexHandle(v);
+    if (m.is_isolated(vh)) continue;
+    ring.assign(1, v);
+    vstamp[v] = v;
+    size_t begin = 0;
+    for (int r = 0; r < opt.curvature_rings; ++r) {
+      size_t end = ring.size();
+      for (size_t i = begin; i < end; ++i)
+        for (auto w : m.vv_range(TriMesh::VertexHandle(ring[i])))
+          if (vstamp[w.idx()] != v) {
+            vstamp[w.idx()] = v;
+            ring.push_back(w.idx());
+          }
+      begin = end;
+    }
+    Eigen::Matrix3d c = Eigen::Matrix3d::Zero();
+    double area = 0;
+    for (int u : ring)
+      for (auto h : m.voh_range(TriMesh::VertexHandle(u))) {
+        int w = m.to_vertex_handle(h).idx();
+        if (vstamp[w] != v) continue;
+        int e = m.edge_handle(h).idx();
+        if (estamp[e] != v) {
+          estamp[e] = v;
+          c += edge_tensor[e];
+        }
+        if (!m.is_boundary(h)) {
+          auto f = m.face_handle(h);
+          int x = m.to_vertex_handle(m.next_halfedge_handle(h)).idx();
+          if (vstamp[x] == v && fstamp[f.idx()] != v) {
+            fstamp[f.idx()] = v;
+            area += face_areas[f.idx()];
+          }
+        }
+      }
+    if (area <= 0) continue;
+    c /= area;
+    // Restrict to the tangent plane of the vertex normal.
+    const Eigen::Vector3d n = normals[v];
+    Eigen::Vector3d t1 = halfedge_vector(m, m.halfedge_handle(vh));
+    t1 -= t1.dot(n) * n;
+    if (t1.squaredNorm() == 0) continue;
+    t1.normalize();
+    Eigen::Vector3d t2 = n.cross(t1);
+    Eigen::Matrix2d c2;
+    c2 << t1.dot(c * t1), t1.dot(c * t2), t2.dot(c * t1), t2.dot(c * t2);
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(c2);
+    Eigen::Vector2d lam = es.eigenvalues();
+    int big = std::abs(lam[1]) >= std::abs(lam[0]) ? 1 : 0;
+    // The eigenvector of the largest |lambda| is the minimum-curvature
+    // direction and lambda approximates k_max (the normal-cycle swap).
+    Eigen::Vector2d dmin = es.eigenvectors().col(big);
+    Eigen::Vector3d dmax3 = n.cross(dmin[0] * t1 + dmin[1] * t2);
+    k.k_max[v] = lam[big];
+    k.k_min[v] = lam[1 - big];
+    k.max_dir_angle[v] = tangent_angle(m, ts, v, dmax3);
+    k.confidence[v] = std::abs(lam[1] - lam[0]) /
+                      (std::abs(lam[0]) + std::abs(lam[1]) + opt.curvature_confidence_eps);
+  }
+  return k;
+}
+
+}  // namespace wq

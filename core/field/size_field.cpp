@@ -1,0 +1,269 @@
+#include "core/field/size_field.h"
+
+#include <cmath>
+
+#include "core/common/errors.h"
+#include "core/field/frames.h"
+#include "core/field/geometry.h"
+#include "core/solve/sparse_solver.h"
+
+namespace wq {
+
+double SizeField::mu(int e) const { return std::exp(log_mu[e]); }
+double SizeField::eta(int e) const { return std::exp(log_eta[e]); }
+
+namespace {
+
+// One face's edges mapped into its reference frame (eqs. 7-8).
+struct FaceFrame {
+  int edge[3];
+  int slot_x[3];            // 0: mu~ of edge is the size along X-hat, 1: eta~
+  Eigen::Vector3d eps[3];   // CCW edge vectors
+  Eigen::Vector3d xhat[3], yhat[3];
+  Eigen::Vector3d xt, yt;   // face frame X_T, Y_T
+  double area = 0;
+};
+
+FaceFrame face_frame(const TriMesh& m, const EdgeFrames& fr, TriMesh::FaceHandle f) {
+  FaceFrame ff;
+  const Eigen::Vector3d n = face_normal(m, f);
+  int j = 0;
+  for (auto h : m.fh_range(f)) {
+    ff.edge[j] = m.edge_handle(h).idx();
+    ff.eps[j] = halfedge_vector(m, h);
+    ++j;
+  }
+  Eigen::Vector3d x0 = edge_frame_x(m, fr, ff.edge[0], f.idx());
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (j = 0; j < 3; ++j) {
+    Eigen::Vector3d x = j == 0 ? x0 : edge_frame_x(m, fr, ff.edge[j], f.idx());
+    Eigen::Vector3d y = n.cross(x);
+    // argmax_r X[e0] . (R90^r X[e_j]) over r = 0..3: X, Y, -X, -Y.
+    double d[4] = {x0.dot(x), x0.dot(y), -x0.dot(x), -x0.dot(y)};
+    int r = 0;
+    for (int k = 1; k < 4; ++k)
+      if (d[k] > d[r]) r = k;
+    Eigen::Vector3d rx = r == 0 ? x : r == 1 ? y : r == 2 ? Eigen::Vector3d(-x) : Eigen::Vector3d(-y);
+    ff.xhat[j] = rx;
+    ff.yhat[j] = n.cross(rx);
+    ff.slot_x[j] = r & 1;
+    sum += rx;
+  }
+  ff.xt = sum.norm() > 0 ? Eigen::Vector3d(sum.normalized()) : x0;
+  ff.yt = n.cross(ff.xt);
+  ff.area = face_area(m, f);
+  return ff;
+}
+
+struct RowBuilder {
+  std::vector<Eigen::Triplet<double>> trip;
+  std::vector<double> rhs;
+  int row(double b) {
+    rhs.push_back(b);
+    return static_cast<int>(rhs.size()) - 1;
+  }
+  void add(int r, int col, double v) { trip.emplace_back(r, col, v); }
+};
+
+}  // namespace
+
+SizeProblem default_size_problem(const TriMesh& m, const EdgeFrames& fr, const FieldOptions& opt) {
+  SizeProblem p;
+  const bool iso = opt.target_mu == opt.target_eta;
+  if (!iso) p.prior_parity = consistent_parity(m, fr, {});
+  const double log_gamma = std::log(opt.target_mu / opt.target_eta);
+  if (opt.w_aniso > 0)
+    for (auto e : m.edges()) {
+      double lg = iso ? 0.0 : (p.prior_parity[e.idx()] ? -log_gamma : log_gamma);
+      p.ratios.push_back({e.idx(), lg, opt.w_aniso});
+    }
+  return p;
+}
+
+SizeField optimize_size_field(const TriMesh& m, const EdgeFrames& fr, const SizeProblem& prob,
+                              const FieldOptions& opt, StageContext& ctx) {
+  const int ne = static_cast<int>(m.n_edges()), nv = static_cast<int>(m.n_vertices());
+  // Unknowns: mu~ (ne), eta~ (ne), vertex averages a_m (nv), a_n (nv).
+  auto col = [&](int e, int slot) { return slot * ne + e; };
+  auto acol = [&](int v, int slot) { return 2 * ne + slot * nv + v; };
+  const int ncols = 2 * ne + 2 * nv;
+  RowBuilder rb;
+
+  // Curl rows (erratum 1 and 2: curl(X/mu) = 0, X with mu and Y with eta).
+  std::vector<int> curl_rows;
+  for (auto f : m.faces()) {
+    FaceFrame ff = face_frame(m, fr, f);
+    if (!(ff.area > 0)) continue;
+    const double w = (opt.area_weighted_curl ? std::sqrt(ff.area) : 1.0) / ff.area;
+    for (int dir = 0; dir < 2; ++dir) {
+      const Eigen::Vector3d& t = dir == 0 ? ff.xt : ff.yt;
+      double b = 0;
+      for (int j = 0; j < 3; ++j) b += (dir == 0 ? ff.xhat[j] : ff.yhat[j]).dot(ff.eps[j]);
+      int r = rb.row(w * b);
+      curl_rows.push_back(r);
+      for (int j = 0; j < 3; ++j) {
+        // Slot of the size along X-hat (dir 0) or Y-hat (dir 1).
+        int along = ff.slot_x[j] ^ dir;
+        double c = w * t.dot(ff.eps[j]);
+        switch (opt.curl_convention) {
+          case CurlConvention::Corrected: break;
+          case CurlConvention::PrintedSign: c = -c; break;
+          case CurlConvention::PrintedPairing: along ^= 1; break;
+        }
+        rb.add(r, col(ff.edge[j], along), c);
+      }
+    }
+  }
+  ctx.check_cancelled();
+
+  // Size rows: the user's constraints, or the weak prior on every edge.
+  std::vector<int> size_rows;
+  if (!prob.sizes.empty()) {
+    for (const auto& s : prob.sizes) {
+      double w = std::sqrt(s.weight);
+      int r = rb.row(w * s.log_size);
+      rb.add(r, col(s.edge, s.slot), w);
+      size_rows.push_back(r);
+    }
+  } else {
+    const double w = std::sqrt(opt.w_size / std::max(1, 2 * ne));
+    const double lm = std::log(opt.target_mu), ln = std::log(opt.target_eta);
+    for (int e = 0; e < ne; ++e) {
+      bool swap = !prob.prior_parity.empty() && prob.prior_parity[e];
+      for (int slot = 0; slot < 2; ++slot) {
+        int r = rb.row(w * ((slot == 0) != swap ? lm : ln));
+        rb.add(r, col(e, slot), w);
+        size_rows.push_back(r);
+      }
+    }
+  }
+
+  // Anisotropy rows (eq. 13).
+  std::vector<int> aniso_rows;
+  for (const auto& a : prob.ratios) {
+    if (a.weight <= 0) continue;
+    double w = std::sqrt(a.weight);
+    int r = rb.row(w * a.log_ratio);
+    rb.add(r, col(a.edge, 0), w);
+    rb.add(r, col(a.edge, 1), -w);
+    aniso_rows.push_back(r);
+  }
+
+  // Smoothness (eq. 12): a = P x (tie rows), then L a at interior vertices.
+  const double ws = std::sqrt(opt.w_smooth);
+  const double wt = std::sqrt(opt.w_smooth * opt.smooth_tie_weight);
+  std::vector<double> cotw(ne);
+  for (auto e : m.edges()) cotw[e.idx()] = cot_weight(m, e);
+  if (opt.w_smooth > 0) {
+    for (auto v : m.vertices()) {
+      if (m.is_isolated(v)) continue;
+      const int deg = static_cast<int>(m.valence(v));
+      for (int slot = 0; slot < 2; ++slot) {
+        int r = rb.row(0.0);
+        rb.add(r, acol(v.idx(), slot), wt);
+        for (auto h : m.voh_range(v)) {
+          auto e = m.edge_handle(h);
+          int side = m.halfedge_handle(e, 0) == h ? 0 : 1;
+          int s = slot ^ (fr.matching[e.idx()][side] & 1);
+          rb.add(r, col(e.idx(), s), -wt / deg);
+        }
+      }
+      if (m.is_boundary(v)) continue;  // free boundary: harmonic sizes are not penalized
+      for (int slot = 0; slot < 2; ++slot) {
+        int r = rb.row(0.0);
+        double sum = 0;
+        for (auto h : m.voh_range(v)) {
+          auto e = m.edge_handle(h);
+          auto w = m.to_vertex_handle(h);
+          int side = m.halfedge_handle(e, 0) == h ? 0 : 1;
+          // kappa_vw = kappa(v,e) - kappa(w,e): odd couples m_v with n_w.
+          int kvw = fr.matching[e.idx()][side] - fr.matching[e.idx()][1 - side];
+          rb.add(r, acol(w.idx(), slot ^ (kvw & 1)), ws * cotw[e.idx()]);
+          sum += cotw[e.idx()];
+        }
+        rb.add(r, acol(v.idx(), slot), -ws * sum);
+      }
+    }
+  }
+  ctx.check_cancelled();
+
+  const int nrows = static_cast<int>(rb.rhs.size());
+  SparseMatrix a(nrows, ncols);
+  a.setFromTriplets(rb.trip.begin(), rb.trip.end());
+  Eigen::Map<const Eigen::VectorXd> b(rb.rhs.data(), nrows);
+  SparseMatrix at = a.transpose();
+  SparseMatrix normal = at * a;
+  Eigen::VectorXd atb = at * b;
+  ctx.check_cancelled();
+  SparseSolver solver;
+  solver.factorize(normal, "size field");
+  Eigen::VectorXd x = solver.solve(atb);
+  if (!x.allFinite()) throw NumericalFailure("fields: the size-field solve produced non-finite values");
+
+  SizeField sf;
+  const double lo = std::log(opt.min_chart_size), hi = std::log(opt.max_chart_size);
+  sf.log_mu.resize(ne);
+  sf.log_eta.resize(ne);
+  for (int e = 0; e < ne; ++e) {
+    sf.log_mu[e] = std::min(std::max(x[col(e, 0)], lo), hi);
+    sf.log_eta[e] = std::min(std::max(x[col(e, 1)], lo), hi);
+  }
+  // Energy terms at the solution, and the curl with uniform sizes before.
+  Eigen::VectorXd res = a * x - b;
+  for (int r : curl_rows) {
+    sf.curl_before += b[r] * b[r];
+    sf.curl_after += res[r] * res[r];
+  }
+  for (int r : size_rows) sf.size_term += res[r] * res[r];
+  for (int r : aniso_rows) sf.aniso_term += res[r] * res[r];
+  // The paper's smoothness |L P x|^2, evaluated with a = P x exactly.
+  if (opt.w_smooth > 0) {
+    std::vector<double> avg(2 * nv, 0.0);
+    for (auto v : m.vertices()) {
+      if (m.is_isolated(v)) continue;
+      const int deg = static_cast<int>(m.valence(v));
+      for (auto h : m.voh_range(v)) {
+        auto e = m.edge_handle(h);
+        int side = m.halfedge_handle(e, 0) == h ? 0 : 1;
+        for (int slot = 0; slot < 2; ++slot)
+          avg[slot * nv + v.idx()] += x[col(e.idx(), slot ^ (fr.matching[e.idx()][side] & 1))] / deg;
+      }
+    }
+    for (auto v : m.vertices()) {
+      if (m.is_isolated(v) || m.is_boundary(v)) continue;
+      for (int slot = 0; slot < 2; ++slot) {
+        double lap = 0;
+        for (auto h : m.voh_range(v)) {
+          auto e = m.edge_handle(h);
+          int side = m.halfedge_handle(e, 0) == h ? 0 : 1;
+          int kvw = fr.matching[e.idx()][side] - fr.matching[e.idx()][1 - side];
+          int w = m.to_vertex_handle(h).idx();
+          lap += cotw[e.idx()] * (avg[(slot ^ (kvw & 1)) * nv + w] - avg[slot * nv + v.idx()]);
+        }
+        sf.smooth_term += opt.w_smooth * lap * lap;
+      }
+    }
+  }
+  return sf;
+}
+
+double phase_closure_rms(const TriMesh& m, const EdgeFrames& fr, const SizeField& sf) {
+  double sum = 0;
+  int n = 0;
+  for (auto f : m.faces()) {
+    FaceFrame ff = face_frame(m, fr, f);
+    for (int dir = 0; dir < 2; ++dir) {
+      double c = 0;
+      for (int j = 0; j < 3; ++j) {
+        int along = ff.slot_x[j] ^ dir;
+        double size = along == 0 ? sf.mu(ff.edge[j]) : sf.eta(ff.edge[j]);
+        c += kPi * (dir == 0 ? ff.xhat[j] : ff.yhat[j]).dot(ff.eps[j]) / size;
+      }
+      sum += c * c;
+      ++n;
+    }
+  }
+  return n ? std::sqrt(sum / n) : 0.0;
+}
+
+}  // namespace wq

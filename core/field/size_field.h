@@ -1,0 +1,50 @@
+#pragma once
+// The size fields mu, eta (ZHLB eqs. 3-14; ALGORITHM.md §4) as one linear
+// least-squares problem in the log sizes, solved by sparse Cholesky.
+#include <vector>
+
+#include "core/common/context.h"
+#include "core/field/fields.h"
+
+namespace wq {
+
+// log size wanted for one slot of one edge (slot 0: mu, along X[e]; 1: eta).
+struct EdgeLogTarget {
+  int edge = -1;
+  int slot = 0;
+  double log_size = 0.0;
+  double weight = 1.0;  // w_z of this row
+};
+
+// mu~ - eta~ wanted on one edge (log of gamma = size along X / size along Y).
+struct EdgeRatioTarget {
+  int edge = -1;
+  double log_ratio = 0.0;
+  double weight = 0.3;  // w_a of this row
+};
+
+struct SizeProblem {
+  std::vector<EdgeLogTarget> sizes;    // user size constraints (eq. 11)
+  std::vector<EdgeRatioTarget> ratios; // anisotropy (eq. 13)
+  // Without size constraints every edge weakly prefers the global targets
+  // (total weight w_z): it fixes the constants of the curl rows like the
+  // mean row of ALGORITHM.md §4 does while keeping the normal equations sparse.
+  std::vector<uint8_t> prior_parity;  // per edge: target_mu applies to eta~ when 1
+};
+
+// The anisotropy rows by default: every edge prefers gamma = target_mu /
+// target_eta with weight w_a (isotropy when the targets agree), with the
+// first direction made consistent by consistent_parity.
+SizeProblem default_size_problem(const TriMesh& mesh, const EdgeFrames& frames,
+                                 const FieldOptions& options);
+
+// Solves eq. 14 (curl + size + smoothness + anisotropy) for the log sizes.
+SizeField optimize_size_field(const TriMesh& mesh, const EdgeFrames& frames,
+                              const SizeProblem& problem, const FieldOptions& options,
+                              StageContext& ctx);
+
+// Per-face phase closure of the wave, sum over the face's edges of
+// pi (X-hat . eps) / mu, as RMS over faces (ALGORITHM.md §4 tests).
+double phase_closure_rms(const TriMesh& mesh, const EdgeFrames& frames, const SizeField& sizes);
+
+}  // namespace wq

@@ -1,0 +1,38 @@
+#pragma once
+// Refinement to a length bound (ALGORITHM.md §1.4, the paper's §8
+// limitation): split-only, so the surface is kept exactly, then
+// Delaunay flips inside flat parts for triangle quality.
+#include <cstdint>
+#include <vector>
+
+#include "core/common/context.h"
+#include "core/mesh/surface.h"
+
+namespace wq {
+
+struct RefineOptions {
+  uint64_t max_vertices = 4'000'000;  // LimitExceeded beyond this
+  bool flip_for_quality = true;
+  double flip_max_dihedral_deg = 1.0;  // only flip where the two faces are this flat
+  int max_flip_passes = 10;
+};
+
+struct RefineResult {
+  int split_edges = 0;
+  int flipped_edges = 0;
+};
+
+// Splits every edge e longer than max_length[e] at its midpoint, relatively
+// longest first, until none is. Per-edge data follow the edges: both halves
+// of a split edge keep max_length and edge_flag (a feature stays a feature);
+// the new edges across get the smallest max_length of their face and flag 0.
+// Flagged edges are never flipped. Every vector in vertex_tags gets, for a new
+// vertex, the OR of the split edge's endpoints. surface.input_face_of and
+// input_vertex_of are kept (new vertices map to -1). Vertex and face indices
+// valid before stay valid.
+RefineResult refine_to_lengths(Surface& surface, std::vector<double>& max_length,
+                               std::vector<uint8_t>& edge_flag,
+                               const std::vector<std::vector<uint8_t>*>& vertex_tags,
+                               const RefineOptions& options, StageContext& ctx);
+
+}  // namespace wq

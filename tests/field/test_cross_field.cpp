@@ -1,0 +1,168 @@
+// Cross field (ALGORITHM.md §3): Poincare-Hopf, feature alignment, strokes.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <complex>
+
+#include "core/field/cross_field.h"
+#include "core/field/field_constraints.h"
+#include "core/field/frames.h"
+#include "core/field/geometry.h"
+#include "core/field/tangent_space.h"
+#include "core/mesh/primitives.h"
+
+namespace wq {
+namespace {
+
+FieldResult fields_of(Surface& s, FieldOptions opt = {}, const wavequad::v1::Constraints& c = {}) {
+  opt.refine = false;
+  StageContext ctx;
+  return compute_fields(s, c, opt, ctx);
+}
+
+TEST(CrossField, TangentSpacesCloseAndTransportIsAntisymmetric) {
+  Surface s = make_surface(make_sphere(4));
+  TangentSpaces ts = build_tangent_spaces(s.mesh);
+  for (auto h : s.mesh.halfedges()) {
+    double a = ts.transport(h.idx(), s.mesh);
+    double b = ts.transport(s.mesh.opposite_halfedge_handle(h).idx(), s.mesh);
+    EXPECT_NEAR(wrap_angle(a + b), 0.0, 1e-12);
+  }
+  // A 3D direction and its angle round-trip.
+  for (int v = 0; v < 20; ++v) {
+    Eigen::Vector3d d = tangent_vector(s.mesh, ts, v, 1.0);
+    EXPECT_NEAR(tangent_angle(s.mesh, ts, v, d), 1.0, 1e-9);
+  }
+}
+
+TEST(CrossField, PoincareHopfOnSphereAndTorus) {
+  Surface sphere = make_surface(make_sphere(8));
+  FieldResult r = fields_of(sphere);
+  EXPECT_DOUBLE_EQ(r.cross.index_sum(), 2.0);
+  EXPECT_GE(r.cross.singularities.size(), 8u);
+
+  Surface torus = make_surface(make_torus(1.0, 0.35, 48, 16));
+  FieldResult t = fields_of(torus);
+  EXPECT_DOUBLE_EQ(t.cross.index_sum(), 0.0);
+  // Aligned to the principal directions: no singularity at all.
+  EXPECT_EQ(t.cross.singularities.size(), 0u);
+
+  // The smoothest field (no alignment data) on the sphere: 8 of +1/4.
+  FieldOptions none;
+  none.min_mean_curvature_confidence = 2.0;  // never trust the curvature
+  Surface s2 = make_surface(make_sphere(8));
+  FieldResult e = fields_of(s2, none);
+  EXPECT_DOUBLE_EQ(e.cross.index_sum(), 2.0);
+  int quarter = 0;
+  for (const auto& sg : e.cross.singularities) quarter += sg.index == 0.25;
+  EXPECT_EQ(quarter, 8);
+}
+
+TEST(CrossField, CubeFollowsFeaturesExactlyWithSingularitiesAtCorners) {
+  Surface s = make_surface(make_cube(6));
+  FieldResult r = fields_of(s);
+  EXPECT_DOUBLE_EQ(r.cross.index_sum(), 2.0);
+  const TriMesh& m = s.mesh;
+  for (auto e : m.edges()) {
+    if (!r.features.edge_is_feature[e.idx()]) continue;
+    EXPECT_EQ(r.frames.angle[e.idx()], 0.0);  // X[e] along the feature
+    // Both feature endpoints that are not corners hold the feature direction.
+    for (int side = 0; side < 2; ++side) {
+      auto h = m.halfedge_handle(e, side);
+      int v = m.from_vertex_handle(h).idx();
+      if (r.features.vertex_is_corner[v]) continue;
+      double d = 4 * (r.cross.vertex_angle[v] - r.tangents.halfedge_angle[h.idx()]);
+      EXPECT_NEAR(wrap_angle(d), 0.0, 1e-12);
+    }
+  }
+  // Flat faces between straight features: the cross is axis-aligned in 3D.
+  for (auto v : m.vertices()) {
+    if (r.features.vertex_is_corner[v.idx()]) continue;
+    Eigen::Vector3d x = tangent_vector(m, r.tangents, v.idx(), r.cross.vertex_angle[v.idx()]);
+    double best = std::max({std::abs(x[0]), std::abs(x[1]), std::abs(x[2])});
+    EXPECT_GT(best, std::cos(1.0 * kPi / 180)) << "vertex " << v.idx();
+  }
+  for (const auto& sg : r.cross.singularities) EXPECT_EQ(sg.index, 0.25);
+}
+
+// The stroke's wanted direction at p on the unit sphere: 30 degrees up from
+// the equator's tangent.
+Eigen::Vector3d stroke_direction(const Eigen::Vector3d& p) {
+  const double a = 30 * kPi / 180;
+  Eigen::Vector3d east = Eigen::Vector3d(-p[1], p[0], 0).normalized();
+  Eigen::Vector3d d = std::cos(a) * east + std::sin(a) * Eigen::Vector3d::UnitZ();
+  Eigen::Vector3d n = p.normalized();
+  return (d - d.dot(n) * n).normalized();
+}
+
+TEST(CrossField, AStrokeIsFollowed) {
+  Surface s = make_surface(make_sphere(12));
+  wavequad::v1::Constraints c;
+  auto* st = c.add_strokes();
+  for (int k = 0; k <= 6; ++k) {
+    double phi = kPi / 2 * k / 6;
+    Eigen::Vector3d p(std::cos(phi), std::sin(phi), 0), d = stroke_direction(p);
+    auto* pp = st->add_points();
+    pp->set_x(p[0]);
+    pp->set_y(p[1]);
+    pp->set_z(p[2]);
+    auto* dd = st->add_directions();
+    dd->set_x(d[0]);
+    dd->set_y(d[1]);
+    dd->set_z(d[2]);
+  }
+  FieldResult r = fields_of(s, {}, c);
+  ResolvedConstraints rc = resolve_constraints(c, s, FieldOptions{});
+  auto targets = stroke_targets(rc.strokes, s, r.tangents, 0.02);
+  ASSERT_GT(targets.size(), 6u);
+  std::vector<uint8_t> on_stroke(s.mesh.n_vertices(), 0);
+  for (const auto& t : targets) on_stroke[t.vertex] = 1;
+  // Error of the cross at v against the stroke direction there (mod 90 deg).
+  auto error_deg = [&](int v) {
+    Eigen::Vector3d p = s.to_unit.to_input(point(s.mesh, v));
+    double want = tangent_angle(s.mesh, r.tangents, v, stroke_direction(p));
+    return std::abs(wrap_angle(4 * (r.cross.vertex_angle[v] - want))) / 4 * 180 / kPi;
+  };
+  double worst_vertex = 0, worst_face = 0;
+  for (const auto& t : targets) worst_vertex = std::max(worst_vertex, error_deg(t.vertex));
+  int faces = 0;
+  for (auto f : s.mesh.faces()) {
+    int cnr[3];
+    face_corners(s.mesh, f, cnr);
+    if (!on_stroke[cnr[0]] && !on_stroke[cnr[1]] && !on_stroke[cnr[2]]) continue;
+    ++faces;
+    for (int k = 0; k < 3; ++k) worst_face = std::max(worst_face, error_deg(cnr[k]));
+  }
+  EXPECT_LT(worst_vertex, 0.5);
+  EXPECT_GT(faces, 30);
+  EXPECT_LT(worst_face, 2.0);
+  // Without the stroke the field is elsewhere: the test can fail.
+  Surface plain = make_surface(make_sphere(12));
+  FieldResult q = fields_of(plain);
+  double worst_plain = 0;
+  for (const auto& t : targets) {
+    Eigen::Vector3d p = plain.to_unit.to_input(point(plain.mesh, t.vertex));
+    double want = tangent_angle(plain.mesh, q.tangents, t.vertex, stroke_direction(p));
+    worst_plain = std::max(worst_plain, std::abs(wrap_angle(4 * (q.cross.vertex_angle[t.vertex] - want))) / 4 * 180 / kPi);
+  }
+  EXPECT_GT(worst_plain, 5.0);
+}
+
+TEST(CrossField, GaugeOfEdgeFramesAndMatchings) {
+  // kappa relates the vertex representative to X[e]: rotating psi_v by a
+  // quarter turn shifts kappa(v, e) by one on every incident edge.
+  Surface s = make_surface(make_torus(1.0, 0.4, 24, 12));
+  FieldResult r = fields_of(s);
+  std::vector<double> psi = r.cross.vertex_angle;
+  psi[5] += kPi / 2;
+  EdgeFrames moved = r.frames;
+  compute_matchings(s.mesh, r.tangents, psi, moved);
+  for (auto h : s.mesh.voh_range(TriMesh::VertexHandle(5))) {
+    auto e = s.mesh.edge_handle(h);
+    int side = s.mesh.halfedge_handle(e, 0) == h ? 0 : 1;
+    EXPECT_EQ(moved.matching[e.idx()][side], mod4(r.frames.matching[e.idx()][side] + 1));
+  }
+}
+
+}  // namespace
+}  // namespace wq
