@@ -93,10 +93,10 @@ class JobStore {
 
   virtual std::optional<Job> get(const std::string& id) = 0;
 
-  // Jobs newest first, at most `limit`, starting after the job named by
-  // page_token (the id of the last job of the previous page; empty = from the
-  // newest). state_filter UNSPECIFIED = all states. Sets *next_page_token to
-  // the id of the last returned job when more follow, else empty.
+  // Jobs newest first, at most `limit`, continuing after the previous page
+  // (page_token: an opaque string the backend put in *next_page_token; empty
+  // = from the newest). state_filter UNSPECIFIED = all states. Sets
+  // *next_page_token when more may follow, else empty.
   virtual std::vector<Job> list(size_t limit, const std::string& page_token, JobState state_filter,
                                 std::string* next_page_token) = 0;
 
@@ -110,8 +110,9 @@ class JobStore {
   // See CancelOutcome. `job` (if given) receives the job after the call.
   virtual CancelOutcome cancel(const std::string& id, Job* job) = 0;
 
-  // Calls on_cancel once, from any thread, when cancel() is (or already was)
-  // requested for the job. Workers hold this while they run a job.
+  // Calls on_cancel once, from any thread (possibly before watch_cancel()
+  // returns), when cancel() is (or already was) requested for the job.
+  // Workers hold this while they run a job. nullptr when the job is unknown.
   virtual std::unique_ptr<Subscription> watch_cancel(const std::string& id,
                                                      std::function<void()> on_cancel) = 0;
 
@@ -142,7 +143,8 @@ class JobStore {
   // first, without gaps (except events older than the backend keeps: then it
   // starts at the oldest it has), then each new one as it is appended, until
   // the Subscription is destroyed. on_event is called from one thread at a
-  // time per subscription. Returns nullptr when the job is unknown.
+  // time per subscription (possibly before watch() returns). Returns nullptr
+  // when the job is unknown.
   virtual std::unique_ptr<Subscription> watch(const std::string& id, uint64_t after_sequence,
                                               std::function<void(const JobEvent&)> on_event) = 0;
 };
