@@ -23,7 +23,7 @@ wavequad_stage(wave DEPS wavequad_field wavequad_solve)
 wavequad_stage(msc DEPS wavequad_wave)
 wavequad_stage(param DEPS wavequad_msc wavequad_solve)
 wavequad_stage(quad DEPS wavequad_param)
-wavequad_stage(report DEPS wavequad_quad)
+wavequad_stage(report DEPS wavequad_quad PNG::PNG)
 
 # The whole pipeline (core/pipeline.h).
 add_library(wavequad_core STATIC ${CMAKE_CURRENT_SOURCE_DIR}/pipeline.cpp)

@@ -9,13 +9,13 @@ BUILD_PACKAGES=(
   libgrpc++-dev protobuf-compiler-grpc protobuf-compiler libprotobuf-dev
   libopenmesh-dev libeigen3-dev libsuitesparse-dev
   libdraco-dev libspdlog-dev libfmt-dev
-  libhiredis-dev
+  libhiredis-dev libpng-dev
 )
 # Tests, fuzzing and benchmarks.
 TEST_PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   clang-14 libclang-rt-14-dev
-  redis-server openssl python3
+  redis-server openssl python3 python3-yaml
 )
 
 SUDO=""

@@ -1,0 +1,21 @@
+#pragma once
+// Summaries and fixed-width histograms of samples, written straight into the
+// report's messages.
+#include <vector>
+
+#include "wavequad/v1/report.pb.h"
+
+namespace wq {
+
+// Count, min, max, mean, standard deviation, median and 90th percentile
+// (nearest-rank). All zero for an empty sample.
+wavequad::v1::Statistics summarize(std::vector<double> values);
+
+// `bins` bins of `width` from `lower`; values outside go to below/above.
+wavequad::v1::Histogram make_histogram(const std::vector<double>& values, double lower, double width,
+                                       int bins);
+
+// The value at fraction q in [0, 1] of the sorted sample (nearest rank).
+double quantile(std::vector<double> values, double q);
+
+}  // namespace wq
