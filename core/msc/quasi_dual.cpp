@@ -14,6 +14,8 @@
 // 6. Charts: the face components between diagonals and cuts, each checked
 //    (disk, one boundary loop, 4 distinct corners, 4 whole sides).
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -522,6 +524,12 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
     }
     return false;
   };
+  // The cell holding every corner of a vertex, -1 on cell borders.
+  std::vector<int> vertex_cell(ns, -2);
+  for (int c = 0; c < ncorner; ++c) {
+    int& vc = vertex_cell[corner_vertex(c)];
+    vc = vc == -2 ? corner_cell[c] : (vc == corner_cell[c] ? vc : -1);
+  }
   std::vector<uint8_t> vertex_used(ns, 0);
   std::vector<int> diag_of_edge(ne, -1);
   std::vector<std::vector<int>> diagonals;  // cut-vertex paths, min -> max
@@ -549,31 +557,50 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
       if (v == src || v == dst) return false;
       return vertex_used[v] || is_node[v] || s.on_boundary[v];
     };
-    std::priority_queue<QItem, std::vector<QItem>, std::greater<QItem>> pq;
-    dist[src] = 0;
-    touched.push_back(src);
-    pq.push({0.0, src});
+    // Pass 0 stays in the ascending manifold of the minimum (the vertices
+    // whose descending paths end there): the manifolds of different minima
+    // are disjoint, so the diagonals reach each maximum in the cyclic order
+    // of its cells. Pass 1, the fallback, may leave it at a high cost.
     bool found = false;
-    while (!pq.empty()) {
-      const auto [d, v] = pq.top();
-      pq.pop();
-      if (d > dist[v]) continue;
-      if (v == dst) {
-        found = true;
-        break;
-      }
-      for (int i = s.vertex_edge_offset[v]; i < s.vertex_edge_offset[v + 1]; ++i) {
-        const int e = s.vertex_edges[i];
-        if (s.edge_on_boundary(e) || diag_of_edge[e] >= 0) continue;
-        const int w = s.other_vertex(e, v);
-        if (blocked(w)) continue;
-        const double nd = d + edge_length[e] * (edge_in_cell(e, c) ? 1.0 : options.outside_cell_penalty);
-        if (nd < dist[w]) {
-          if (std::isinf(dist[w])) touched.push_back(w);
-          dist[w] = nd;
-          prev_edge[w] = e;
-          pq.push({nd, w});
+    for (int pass = 0; pass < 2 && !found; ++pass) {
+      std::priority_queue<QItem, std::vector<QItem>, std::greater<QItem>> pq;
+      dist[src] = 0;
+      touched.push_back(src);
+      pq.push({0.0, src});
+      while (!pq.empty()) {
+        const auto [d, v] = pq.top();
+        pq.pop();
+        if (d > dist[v]) continue;
+        if (v == dst) {
+          found = true;
+          break;
         }
+        for (int i = s.vertex_edge_offset[v]; i < s.vertex_edge_offset[v + 1]; ++i) {
+          const int e = s.vertex_edges[i];
+          if (s.edge_on_boundary(e) || diag_of_edge[e] >= 0) continue;
+          const int w = s.other_vertex(e, v);
+          if (blocked(w)) continue;
+          const bool in_manifold = w == dst || dmin[w] == src;
+          if (pass == 0 && !in_manifold) continue;
+          double factor;
+          if (edge_in_cell(e, c)) {
+            const bool inner_v = v == src || vertex_cell[v] == c, inner_w = w == dst || vertex_cell[w] == c;
+            factor = inner_v && inner_w ? 1.0 : options.cell_border_factor;
+          } else {
+            factor = in_manifold ? options.outside_cell_factor : options.outside_cell_penalty;
+          }
+          const double nd = d + edge_length[e] * factor;
+          if (nd < dist[w]) {
+            if (std::isinf(dist[w])) touched.push_back(w);
+            dist[w] = nd;
+            prev_edge[w] = e;
+            pq.push({nd, w});
+          }
+        }
+      }
+      if (!found) {
+        for (int v : touched) dist[v] = std::numeric_limits<double>::infinity(), prev_edge[v] = -1;
+        touched.clear();
       }
     }
     if (found) {
@@ -592,6 +619,7 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
       cell.diagonal = id;
     } else {
       ++out.failed_diagonals;
+      if (std::getenv("WQ_MSC_DEBUG")) fprintf(stderr, "failed cell %d min %d max %d touches %d %d corners %d order %zu\n", c, s.mesh_vertex[src], s.mesh_vertex[dst], cell.touches_min, cell.touches_max, cell.corners, oi);
     }
     for (int v : touched) dist[v] = std::numeric_limits<double>::infinity(), prev_edge[v] = -1;
     touched.clear();

@@ -27,9 +27,13 @@ struct MscOptions {
   // Wave sanity filter: an extremum with |F| below this, or a saddle with
   // |F| above it, is suspicious (counted and logged).
   double sanity_threshold = 0.5;
-  // Diagonals prefer edges inside their MS cell; an edge outside it costs
-  // this many times its length (it only bridges cells pinched by merged
-  // separatrices).
+  // Diagonals (Dijkstra, cost = length x factor) prefer edges between
+  // vertices inside their MS cell (factor 1); edges of the cell touching its
+  // border cost cell_border_factor; edges outside the cell but inside the
+  // ascending manifold of its minimum outside_cell_factor (they bridge cells
+  // pinched by merged separatrices); anywhere else outside_cell_penalty.
+  double cell_border_factor = 2.0;
+  double outside_cell_factor = 10.0;
   double outside_cell_penalty = 1000.0;
   // Extrema on a feature are lifted this far above (below) every neighbour
   // so that each side of the feature sees a strict extremum there.

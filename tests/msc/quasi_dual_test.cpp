@@ -1,0 +1,358 @@
+// ALGORITHM.md §6 tests: analytic waves on procedural meshes.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <numeric>
+#include <random>
+
+#include "core/msc/cut_surface.h"
+#include "core/msc/discrete_gradient.h"
+#include "msc_test_util.h"
+
+namespace wq::test {
+namespace {
+
+// F = cos(a u) cos(b v) on the torus: periods 2a x 2b half-waves.
+QuasiDualComplex torus_complex(int a, int b, double jitter, double noise, unsigned seed,
+                               int per_side = 8, TriMesh* mesh_out = nullptr) {
+  ParamMesh pm = make_param_torus(2 * a * per_side, 2 * b * per_side, jitter, seed);
+  std::mt19937 rng(seed + 17);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  WaveResult w = wave_from(pm.mesh, [&](int v) {
+    Eigen::Vector4d f = standing(a * pm.param[v][0], b * pm.param[v][1]);
+    f[0] += noise * U(rng);
+    return f;
+  });
+  Surface s = surface_as_is(pm.mesh);
+  FieldResult fr;
+  QuasiDualComplex q = build_quasi_dual(s, fr, w, MscOptions{}, quiet_context());
+  expect_consistent(s.mesh, q);
+  if (mesh_out) *mesh_out = s.mesh;
+  return q;
+}
+
+void expect_torus_counts(const QuasiDualComplex& q, int a, int b) {
+  EXPECT_EQ(q.minima, 2 * a * b);
+  EXPECT_EQ(q.maxima, 2 * a * b);
+  EXPECT_EQ(q.saddles, 4 * a * b);
+  EXPECT_EQ(q.charts.size(), static_cast<size_t>(4 * a * b));
+  EXPECT_TRUE(q.invalid_regions.empty()) << (q.invalid_reasons.empty() ? "" : q.invalid_reasons[0]);
+  EXPECT_EQ(q.nodes.size(), static_cast<size_t>(4 * a * b));
+  EXPECT_EQ(q.edges.size(), static_cast<size_t>(8 * a * b));
+  for (int v : node_valence(q)) EXPECT_EQ(v, 4);
+  // Corners alternate max, min around each chart.
+  for (const Chart& ch : q.charts)
+    for (int k = 0; k < 4; ++k)
+      EXPECT_NE(q.nodes[ch.corners[k]].is_maximum, q.nodes[ch.corners[(k + 1) % 4]].is_maximum);
+}
+
+TEST(QuasiDual, FlatTorusCounts) {
+  for (auto [a, b] : {std::pair{1, 1}, std::pair{2, 1}, std::pair{3, 2}}) {
+    SCOPED_TRACE(testing::Message() << "a=" << a << " b=" << b);
+    QuasiDualComplex q = torus_complex(a, b, 0.0, 0.0, 1);
+    EXPECT_EQ(q.pl_counts.minima, 2 * a * b);
+    EXPECT_EQ(q.pl_counts.maxima, 2 * a * b);
+    EXPECT_EQ(q.pl_counts.saddle_multiplicity, 4 * a * b);
+    EXPECT_EQ(q.cancelled_pairs, 0);
+    expect_torus_counts(q, a, b);
+  }
+}
+
+TEST(QuasiDual, FlatTorusJittered) {
+  for (unsigned seed : {2u, 3u, 4u}) {
+    SCOPED_TRACE(seed);
+    expect_torus_counts(torus_complex(2, 2, 0.1, 0.0, seed), 2, 2);
+  }
+}
+
+TEST(QuasiDual, FlatTorusNoiseIsCancelled) {
+  for (unsigned seed : {5u, 6u, 7u}) {
+    SCOPED_TRACE(seed);
+    QuasiDualComplex q = torus_complex(2, 2, 0.1, 0.02, seed);
+    expect_torus_counts(q, 2, 2);
+    EXPECT_EQ(q.suspicious_extrema, 0);
+    EXPECT_EQ(q.suspicious_saddles, 0);
+  }
+}
+
+TEST(QuasiDual, ChartsAreCcwAndSidesFollowTheirEdges) {
+  TriMesh mesh;
+  QuasiDualComplex q = torus_complex(2, 1, 0.0, 0.0, 1, 8, &mesh);
+  mesh.request_face_normals();
+  mesh.update_face_normals();
+  for (const Chart& ch : q.charts) {
+    // Corner polygon orientation agrees with the surface normal at the chart.
+    Eigen::Vector3d n = Eigen::Vector3d::Zero();
+    for (int f : ch.faces) n += to_eigen(mesh.normal(mesh.face_handle(f)));
+    std::array<Eigen::Vector3d, 4> p;
+    for (int k = 0; k < 4; ++k) p[k] = to_eigen(mesh.point(mesh.vertex_handle(q.nodes[ch.corners[k]].vertex)));
+    Eigen::Vector3d area = Eigen::Vector3d::Zero();
+    for (int k = 0; k < 4; ++k) area += (p[k] - p[0]).cross(p[(k + 1) % 4] - p[0]);
+    EXPECT_GT(area.dot(n), 0);
+  }
+}
+
+// The unit square with its boundary as a feature: 0.2 x 0.125 charts, the
+// boundary extrema at x = 0.2 i, y = 0.125 j.
+QuasiDualComplex square_complex(double jitter, unsigned seed, TriMesh* mesh_out = nullptr) {
+  const double mu = 0.2, eta = 0.125;
+  TriMesh mesh = make_grid(40, 64, 1.0, 1.0, true);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  if (jitter > 0)
+    for (auto vh : mesh.vertices()) {
+      if (mesh.is_boundary(vh)) continue;
+      auto p = mesh.point(vh);
+      p[0] += jitter * U(rng) / 40;
+      p[1] += jitter * U(rng) / 64;
+      mesh.set_point(vh, p);
+    }
+  Surface s = surface_as_is(mesh);
+  FieldResult fr = boundary_features(s.mesh);
+  WaveResult w = wave_from(s.mesh, [&](int v) {
+    const auto p = s.mesh.point(s.mesh.vertex_handle(v));
+    return standing(kPi * p[0] / mu, kPi * p[1] / eta);
+  });
+  QuasiDualComplex q = build_quasi_dual(s, fr, w, MscOptions{}, quiet_context());
+  expect_consistent(s.mesh, q);
+  if (mesh_out) *mesh_out = s.mesh;
+  return q;
+}
+
+TEST(QuasiDual, SquareWithBoundaryFeatures) {
+  for (double jitter : {0.0, 0.1}) {
+    SCOPED_TRACE(jitter);
+    TriMesh mesh;
+    QuasiDualComplex q = square_complex(jitter, 11, &mesh);
+    EXPECT_TRUE(q.invalid_regions.empty()) << (q.invalid_reasons.empty() ? "" : q.invalid_reasons[0]);
+    EXPECT_EQ(q.charts.size(), 40u);
+    EXPECT_EQ(q.nodes.size(), 54u);
+    // Nodes sit at the lattice points.
+    for (const QuasiDualNode& n : q.nodes) {
+      const auto p = mesh.point(mesh.vertex_handle(n.vertex));
+      EXPECT_NEAR(p[0] / 0.2, std::round(p[0] / 0.2), 0.05) << p;
+      EXPECT_NEAR(p[1] / 0.125, std::round(p[1] / 0.125), 0.05) << p;
+    }
+    // Feature sides run along the boundary and are used once; the others twice.
+    std::vector<int> uses(q.edges.size(), 0);
+    for (const Chart& ch : q.charts)
+      for (int e : ch.sides) ++uses[e];
+    int feature_edges = 0;
+    for (size_t i = 0; i < q.edges.size(); ++i) {
+      const QuasiDualEdge& e = q.edges[i];
+      if (e.on_feature) {
+        ++feature_edges;
+        EXPECT_EQ(uses[i], 1);
+        for (int v : e.vertices) EXPECT_TRUE(mesh.is_boundary(mesh.vertex_handle(v)));
+      } else {
+        EXPECT_EQ(uses[i], 2);
+      }
+    }
+    EXPECT_EQ(feature_edges, 2 * (5 + 8));
+    EXPECT_EQ(q.edges.size(), 5u * 9 + 8u * 6);
+  }
+}
+
+// A feature line through the middle of the square (the line x = 0.4, an
+// extremum line of the wave): both sides see the same nodes and share the
+// sides along it.
+TEST(QuasiDual, InteriorFeatureLineIsSharedByBothSides) {
+  const double mu = 0.2, eta = 0.125;
+  TriMesh mesh = make_grid(40, 64, 1.0, 1.0, true);
+  Surface s = surface_as_is(mesh);
+  FieldResult fr = boundary_features(s.mesh);
+  for (auto eh : s.mesh.edges()) {
+    const auto a = s.mesh.point(s.mesh.to_vertex_handle(s.mesh.halfedge_handle(eh, 0)));
+    const auto b = s.mesh.point(s.mesh.to_vertex_handle(s.mesh.halfedge_handle(eh, 1)));
+    if (std::abs(a[0] - 0.4) < 1e-9 && std::abs(b[0] - 0.4) < 1e-9) fr.features.edge_is_feature[eh.idx()] = 1;
+  }
+  WaveResult w = wave_from(s.mesh, [&](int v) {
+    const auto p = s.mesh.point(s.mesh.vertex_handle(v));
+    return standing(kPi * p[0] / mu, kPi * p[1] / eta);
+  });
+  QuasiDualComplex q = build_quasi_dual(s, fr, w, MscOptions{}, quiet_context());
+  expect_consistent(s.mesh, q);
+  EXPECT_TRUE(q.invalid_regions.empty()) << (q.invalid_reasons.empty() ? "" : q.invalid_reasons[0]);
+  EXPECT_EQ(q.charts.size(), 40u);
+  EXPECT_EQ(q.nodes.size(), 54u);
+  int on_line = 0;
+  std::vector<int> uses(q.edges.size(), 0);
+  for (const Chart& ch : q.charts)
+    for (int e : ch.sides) ++uses[e];
+  for (size_t i = 0; i < q.edges.size(); ++i) {
+    const QuasiDualEdge& e = q.edges[i];
+    const auto p = s.mesh.point(s.mesh.vertex_handle(e.vertices[1]));
+    if (e.on_feature && std::abs(p[0] - 0.4) < 1e-9) {
+      ++on_line;
+      EXPECT_EQ(uses[i], 2);
+    }
+  }
+  EXPECT_EQ(on_line, 8);
+}
+
+// A polar disk: centre, rings of n_around vertices.
+TriMesh make_polar_disk(int rings, int n_around) {
+  std::vector<Eigen::Vector3d> pts{Eigen::Vector3d::Zero()};
+  for (int r = 1; r <= rings; ++r)
+    for (int k = 0; k < n_around; ++k) {
+      const double t = 2 * kPi * (k + 0.25) / n_around, rad = double(r) / rings;
+      pts.emplace_back(rad * std::cos(t), rad * std::sin(t), 0.0);
+    }
+  auto id = [&](int r, int k) { return 1 + (r - 1) * n_around + k % n_around; };
+  std::vector<std::array<int, 3>> tris;
+  for (int k = 0; k < n_around; ++k) tris.push_back({0, id(1, k), id(1, k + 1)});
+  for (int r = 1; r < rings; ++r)
+    for (int k = 0; k < n_around; ++k) {
+      tris.push_back({id(r, k), id(r + 1, k), id(r + 1, k + 1)});
+      tris.push_back({id(r, k), id(r + 1, k + 1), id(r, k + 1)});
+    }
+  return mesh_from_triangles(pts, tris);
+}
+
+TEST(QuasiDual, MonkeySaddleSplitsIntoTwoQuads) {
+  TriMesh mesh = make_polar_disk(12, 48);
+  Surface s = surface_as_is(mesh);
+  FieldResult fr = boundary_features(s.mesh);
+  WaveResult w = wave_from(s.mesh, [&](int v) {
+    const auto p = s.mesh.point(s.mesh.vertex_handle(v));
+    Eigen::Vector4d f = Eigen::Vector4d::Zero();
+    f[0] = p[0] * p[0] * p[0] - 3 * p[0] * p[1] * p[1];
+    return f;
+  });
+  std::vector<int> kind;
+  PlCriticalCounts pl = classify_pl_critical_points(s.mesh, [&] {
+    std::vector<double> F(w.f.size());
+    for (size_t v = 0; v < F.size(); ++v) F[v] = w.f[v][0];
+    return F;
+  }(), &kind);
+  EXPECT_EQ(pl.saddles, 1);
+  EXPECT_EQ(pl.saddle_multiplicity, 2);
+  EXPECT_EQ(kind[0], 3);  // multiplicity 2 at the centre
+  EXPECT_EQ(pl.boundary_minima, 3);
+  EXPECT_EQ(pl.boundary_maxima, 3);
+  EXPECT_EQ(pl.doubled_morse_sum(), 2);  // the double of a disk is a sphere
+
+  QuasiDualComplex q = build_quasi_dual(s, fr, w, MscOptions{}, quiet_context());
+  expect_consistent(s.mesh, q);
+  EXPECT_EQ(q.saddles, 2);
+  EXPECT_EQ(q.charts.size(), 2u);
+  EXPECT_TRUE(q.invalid_regions.empty()) << (q.invalid_reasons.empty() ? "" : q.invalid_reasons[0]);
+  EXPECT_EQ(q.nodes.size(), 6u);
+  // One interior diagonal splits the hexagon.
+  int interior = 0;
+  for (const QuasiDualEdge& e : q.edges) interior += !e.on_feature;
+  EXPECT_EQ(interior, 1);
+}
+
+TEST(QuasiDual, ConstantWaveIsConsistent) {
+  ParamMesh pm = make_param_torus(24, 12, 0.0, 1);
+  Surface s = surface_as_is(pm.mesh);
+  WaveResult w = wave_from(s.mesh, [](int) { return Eigen::Vector4d(0.5, 0, 0, 0); });
+  std::vector<double> F(s.mesh.n_vertices(), 0.5);
+  PlCriticalCounts pl = classify_pl_critical_points(s.mesh, F);
+  EXPECT_EQ(pl.doubled_morse_sum(), 0);  // 2 chi(torus)
+  QuasiDualComplex q = build_quasi_dual(s, FieldResult{}, w, MscOptions{}, quiet_context());
+  expect_consistent(s.mesh, q);
+  EXPECT_EQ(q.minima - q.saddles + q.maxima, 0);
+}
+
+TEST(QuasiDual, SphereMorseRelation) {
+  Surface s = surface_as_is(make_sphere(12));
+  WaveResult w = wave_from(s.mesh, [&](int v) {
+    const auto p = s.mesh.point(s.mesh.vertex_handle(v));
+    Eigen::Vector4d f = Eigen::Vector4d::Zero();
+    f[0] = std::cos(3 * p[0]) * std::cos(3 * p[1]) * std::cos(2 * p[2]) + 0.05 * p[2];
+    return f;
+  });
+  std::vector<double> F(s.mesh.n_vertices());
+  for (size_t v = 0; v < F.size(); ++v) F[v] = w.f[v][0];
+  PlCriticalCounts pl = classify_pl_critical_points(s.mesh, F);
+  EXPECT_EQ(pl.minima + pl.maxima - pl.saddle_multiplicity, 2);
+  QuasiDualComplex q = build_quasi_dual(s, FieldResult{}, w, MscOptions{}, quiet_context());
+  expect_consistent(s.mesh, q);
+  EXPECT_EQ(q.minima + q.maxima - q.saddles, 2);
+  EXPECT_GT(q.saddles, 0);
+}
+
+// Only cc is a gauge invariant; the complex must not depend on the rest.
+TEST(QuasiDual, GaugeInvariance) {
+  ParamMesh pm = make_param_torus(32, 16, 0.1, 9);
+  Surface s = surface_as_is(pm.mesh);
+  WaveResult w = wave_from(s.mesh, [&](int v) { return standing(2 * pm.param[v][0], pm.param[v][1]); });
+  QuasiDualComplex q0 = build_quasi_dual(s, FieldResult{}, w, MscOptions{}, quiet_context());
+  std::mt19937 rng(3);
+  for (auto& f : w.f) {
+    const int k = static_cast<int>(rng() % 4);
+    const Eigen::Vector4d g = f;
+    if (k == 1) f = {g[0], g[2], -g[1], -g[3]};
+    if (k == 2) f = {g[0], -g[1], -g[2], g[3]};
+    if (k == 3) f = {g[0], -g[2], g[1], -g[3]};
+  }
+  QuasiDualComplex q1 = build_quasi_dual(s, FieldResult{}, w, MscOptions{}, quiet_context());
+  ASSERT_EQ(q0.charts.size(), q1.charts.size());
+  EXPECT_EQ(q0.face_chart, q1.face_chart);
+  for (size_t c = 0; c < q0.charts.size(); ++c) EXPECT_EQ(q0.charts[c].corners, q1.charts[c].corners);
+}
+
+TEST(QuasiDual, RejectsMismatchedWave) {
+  ParamMesh pm = make_param_torus(8, 6, 0.0, 1);
+  Surface s = surface_as_is(pm.mesh);
+  WaveResult w;
+  w.f.resize(3);
+  EXPECT_THROW(build_quasi_dual(s, FieldResult{}, w, MscOptions{}, quiet_context()), InvalidInput);
+  w = wave_from(s.mesh, [](int v) { return Eigen::Vector4d(v == 5 ? std::nan("") : 0.1 * v, 0, 0, 0); });
+  EXPECT_THROW(build_quasi_dual(s, FieldResult{}, w, MscOptions{}, quiet_context()), NumericalFailure);
+}
+
+// The discrete gradient alone: its critical cells satisfy the Euler relation
+// and every V-path terminates.
+TEST(DiscreteGradient, EulerRelationOnCutSquare) {
+  TriMesh mesh = make_grid(12, 10, 1.0, 1.0, true);
+  std::vector<uint8_t> cut(mesh.n_edges(), 0);
+  CutSurface cs = build_cut_surface(mesh, cut);
+  EXPECT_EQ(cs.n_vertices(), static_cast<int>(mesh.n_vertices()));
+  std::mt19937 rng(1);
+  std::vector<int> rank(cs.n_vertices());
+  std::iota(rank.begin(), rank.end(), 0);
+  std::shuffle(rank.begin(), rank.end(), rng);
+  DiscreteGradient g = lower_star_gradient(cs, rank, quiet_context());
+  int c0 = 0, c1 = 0, c2 = 0;
+  for (int v = 0; v < cs.n_vertices(); ++v) c0 += g.vertex_critical(v);
+  for (int e = 0; e < cs.n_edges(); ++e) c1 += g.edge_critical(e);
+  for (int f = 0; f < cs.n_faces(); ++f) c2 += g.face_critical(f);
+  EXPECT_EQ(c0 - c1 + c2, 1);  // a disk
+  // Each cell is paired at most once and pairs are mutual.
+  for (int v = 0; v < cs.n_vertices(); ++v)
+    if (g.vertex_pair[v] >= 0) {
+      EXPECT_EQ(g.edge_vertex[g.vertex_pair[v]], v);
+    }
+  for (int f = 0; f < cs.n_faces(); ++f)
+    if (g.face_pair[f] >= 0) {
+      EXPECT_EQ(g.edge_face[g.face_pair[f]], f);
+    }
+  for (int e = 0; e < cs.n_edges(); ++e) {
+    EXPECT_FALSE(g.edge_vertex[e] >= 0 && g.edge_face[e] >= 0);
+    if (cs.edge_on_boundary(e)) {
+      EXPECT_LT(g.edge_face[e], 0);  // the mirror rule
+    }
+  }
+}
+
+TEST(CutSurface, FeatureLineSplitsVertices) {
+  TriMesh mesh = make_grid(4, 4, 1.0, 1.0, false);
+  std::vector<uint8_t> cut(mesh.n_edges(), 0);
+  int n_cut = 0;
+  for (auto eh : mesh.edges()) {
+    const auto a = mesh.point(mesh.to_vertex_handle(mesh.halfedge_handle(eh, 0)));
+    const auto b = mesh.point(mesh.to_vertex_handle(mesh.halfedge_handle(eh, 1)));
+    if (std::abs(a[0] - 0.5) < 1e-9 && std::abs(b[0] - 0.5) < 1e-9) cut[eh.idx()] = 1, ++n_cut;
+  }
+  ASSERT_EQ(n_cut, 4);
+  CutSurface cs = build_cut_surface(mesh, cut);
+  // The 5 vertices on x = 0.5 are doubled.
+  EXPECT_EQ(cs.n_vertices(), static_cast<int>(mesh.n_vertices()) + 5);
+  EXPECT_EQ(cs.n_edges(), static_cast<int>(mesh.n_edges()) + 4);
+}
+
+}  // namespace
+}  // namespace wq::test
