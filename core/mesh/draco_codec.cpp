@@ -167,6 +167,14 @@ const draco::PointAttribute* vertex_id_attribute(const draco::Mesh& m) {
   return a;
 }
 
+// The attribute value of a point, bounds-checked (the decoder trusts its
+// input's mapping more than we do).
+draco::AttributeValueIndex value_index(const draco::PointAttribute& a, uint32_t point) {
+  const draco::AttributeValueIndex i = a.mapped_index(draco::PointIndex(point));
+  if (i.value() >= a.size()) throw InvalidInput("Draco point " + std::to_string(point) + " maps to a missing value");
+  return i;
+}
+
 std::vector<uint8_t> binary_entry(const draco::GeometryMetadata* md, const char* name, bool& found) {
   std::vector<uint8_t> b;
   found = md && md->GetEntryBinary(name, &b);
@@ -181,6 +189,7 @@ std::string encode_draco(const PolygonSoup& soup, const DracoOptions& opt) {
   for (size_t i = 0; i < soup.points.size(); ++i)
     if (!soup.points[i].allFinite())
       throw InvalidInput("Draco encoder: vertex " + std::to_string(i) + " has a NaN or infinite coordinate");
+  if (soup.polygons.empty()) throw InvalidInput("Draco encoder: the mesh has no faces (Draco meshes need at least one)");
   bool all_triangles = true;
   const auto tris = fan_triangles(soup, all_triangles);
   const bool compact = opt.mode == DracoOptions::Compact;
@@ -225,7 +234,7 @@ std::string encode_draco(const PolygonSoup& soup, const DracoOptions& opt) {
       std::array<int64_t, 3> d;
       for (int c = 0; c < 3; ++c) {
         uint32_t id = 0;
-        ids->GetValue(ids->mapped_index(face[c]), &id);
+        ids->GetValue(value_index(*ids, face[c].value()), &id);
         d[c] = id;
       }
       int dturn;
@@ -271,7 +280,7 @@ PolygonSoup decode_draco(std::string_view bytes) {
   }
   auto point_position = [&](uint32_t p) {
     double xyz[3] = {0, 0, 0};
-    if (!pos->ConvertValue<double>(pos->mapped_index(draco::PointIndex(p)), 3, xyz))
+    if (!pos->ConvertValue<double>(value_index(*pos, p), 3, xyz))
       throw InvalidInput("Draco position of point " + std::to_string(p) + " cannot be read");
     return Eigen::Vector3d(xyz[0], xyz[1], xyz[2]);
   };
@@ -282,7 +291,7 @@ PolygonSoup decode_draco(std::string_view bytes) {
     // Back to input vertex ids, renumbered densely in input order (vertices no
     // face used were not encoded).
     std::vector<uint32_t> id_of(np);
-    for (uint32_t p = 0; p < np; ++p) ids->GetValue(ids->mapped_index(draco::PointIndex(p)), &id_of[p]);
+    for (uint32_t p = 0; p < np; ++p) ids->GetValue(value_index(*ids, p), &id_of[p]);
     std::vector<uint32_t> sorted = id_of;
     std::sort(sorted.begin(), sorted.end());
     sorted.erase(std::unique(sorted.begin(), sorted.end()), sorted.end());

@@ -131,15 +131,20 @@ std::string write_ply(const PolygonSoup& s) {
   return out;
 }
 
+// Skips deleted elements (a mesh need not be garbage-collected first).
 template <class Mesh>
 PolygonSoup mesh_to_soup(const Mesh& m) {
   PolygonSoup s;
   s.points.reserve(m.n_vertices());
-  for (auto v : m.vertices()) s.points.push_back(to_eigen(m.point(v)));
+  std::vector<int64_t> index(m.n_vertices(), -1);
+  for (auto v : m.vertices()) {
+    index[size_t(v.idx())] = int64_t(s.points.size());
+    s.points.push_back(to_eigen(m.point(v)));
+  }
   s.polygons.reserve(m.n_faces());
   for (auto f : m.faces()) {
     std::vector<int64_t> poly;
-    for (auto v : m.fv_range(f)) poly.push_back(v.idx());
+    for (auto v : m.fv_range(f)) poly.push_back(index[size_t(v.idx())]);
     s.polygons.push_back(std::move(poly));
   }
   return s;

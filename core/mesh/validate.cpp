@@ -7,10 +7,9 @@
 
 #include "core/mesh/validate.h"
 
-
 #include <algorithm>
-#include <cmath>
 #include <climits>
+#include <cmath>
 #include <cstring>
 #include <numeric>
 #include <sstream>
@@ -55,8 +54,10 @@ class UnionFind {
     a = find(a);
     b = find(b);
     if (a == b) return;
-    if (a < b) p_[b] = a;
-    else p_[a] = b;
+    if (a < b)
+      p_[b] = a;
+    else
+      p_[a] = b;
   }
 
  private:
@@ -84,9 +85,7 @@ struct EdgeUse {
   int32_t lo, hi;
   uint32_t face : 31;
   uint32_t forward : 1;
-  bool operator<(const EdgeUse& o) const {
-    return lo != o.lo ? lo < o.lo : hi != o.hi ? hi < o.hi : face < o.face;
-  }
+  bool operator<(const EdgeUse& o) const { return lo != o.lo ? lo < o.lo : hi != o.hi ? hi < o.hi : face < o.face; }
 };
 
 std::vector<EdgeUse> edge_uses(const Faces& F) {
@@ -189,8 +188,7 @@ std::vector<int> fans_per_vertex(const Faces& F, size_t nv) {
 }
 
 // Topology and the edge findings of a face set whose indices are all valid.
-Topology analyze(const std::vector<Eigen::Vector3d>& pts, const Faces& F, const RepairOptions& opt,
-                 MeshFindings* out) {
+Topology analyze(const std::vector<Eigen::Vector3d>& pts, const Faces& F, const RepairOptions& opt, MeshFindings* out) {
   Topology t;
   const size_t nv = pts.size();
   t.vertices = int64_t(nv);
@@ -345,7 +343,8 @@ std::string list_indices(const Finding& f) {
 }
 std::string list_edges(const EdgeFinding& f) {
   std::ostringstream o;
-  for (size_t i = 0; i < f.first.size(); ++i) o << (i ? ", " : "") << "(" << f.first[i][0] << "," << f.first[i][1] << ")";
+  for (size_t i = 0; i < f.first.size(); ++i)
+    o << (i ? ", " : "") << "(" << f.first[i][0] << "," << f.first[i][1] << ")";
   if (f.count > int64_t(f.first.size())) o << ", ...";
   return o.str();
 }
@@ -361,9 +360,8 @@ std::vector<int64_t> weld_clusters(const std::vector<Eigen::Vector3d>& pts, cons
   order.reserve(n);
   for (uint32_t i = 0; i < n; ++i)
     if (pts[i].allFinite()) order.push_back(i);
-  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
-    return pts[a][0] != pts[b][0] ? pts[a][0] < pts[b][0] : a < b;
-  });
+  std::sort(order.begin(), order.end(),
+            [&](uint32_t a, uint32_t b) { return pts[a][0] != pts[b][0] ? pts[a][0] < pts[b][0] : a < b; });
   const double tol2 = tol * tol;
   for (size_t k = 0; k < order.size(); ++k) {
     const Eigen::Vector3d& p = pts[order[k]];
@@ -377,7 +375,7 @@ std::vector<int64_t> weld_clusters(const std::vector<Eigen::Vector3d>& pts, cons
 
 struct Prepared {
   MeshFindings findings;
-  Faces valid;  // input faces whose indices are all in range
+  Faces valid;                // input faces whose indices are all in range
   std::vector<int64_t> weld;  // input vertex -> cluster representative
 };
 
@@ -526,13 +524,38 @@ Prepared run_validation(const PolygonSoup& soup, const RepairOptions& opt) {
 
 }  // namespace
 
+std::vector<MeshFindings::Item> MeshFindings::items() const {
+  std::vector<Item> v;
+  auto one = [&](const char* kind, const char* what, const Finding& f) {
+    v.push_back({kind, what, f.count, f.first, false});
+  };
+  auto pairs = [&](const char* kind, const char* what, const EdgeFinding& f) {
+    Item it{kind, what, f.count, {}, true};
+    for (const auto& e : f.first) it.examples.insert(it.examples.end(), e.begin(), e.end());
+    v.push_back(std::move(it));
+  };
+  one("nonfinite_vertex", "NaN/Inf vertices", nonfinite_vertices);
+  one("out_of_range_index", "faces with out-of-range indices", out_of_range_faces);
+  one("too_few_corners", "faces with fewer than 3 corners", too_few_corner_faces);
+  one("repeated_index_face", "faces with repeated indices", repeated_index_faces);
+  one("zero_area_face", "zero-area faces", zero_area_faces);
+  one("sliver_face", "sliver faces", sliver_faces);
+  one("duplicate_face", "duplicate faces", duplicate_faces);
+  one("duplicate_vertex", "duplicate vertex positions", duplicate_positions);
+  one("near_duplicate_vertex", "vertices within the weld tolerance of another", near_duplicate_vertices);
+  one("unreferenced_vertex", "unreferenced vertices", unreferenced_vertices);
+  pairs("non_manifold_edge", "non-manifold edges", non_manifold_edges);
+  one("non_manifold_vertex", "non-manifold vertices", non_manifold_vertices);
+  pairs("duplicated_halfedge", "duplicated directed half-edges", duplicated_halfedges);
+  pairs("inconsistent_orientation", "inconsistently oriented edges", inconsistent_orientation_edges);
+  one("non_orientable_component", "non-orientable components (first face)", non_orientable_components);
+  return v;
+}
+
 bool MeshFindings::clean() const {
-  return nonfinite_vertices.count == 0 && out_of_range_faces.count == 0 && too_few_corner_faces.count == 0 &&
-         repeated_index_faces.count == 0 && zero_area_faces.count == 0 && sliver_faces.count == 0 &&
-         duplicate_faces.count == 0 && duplicate_positions.count == 0 && near_duplicate_vertices.count == 0 &&
-         unreferenced_vertices.count == 0 && non_manifold_edges.count == 0 && non_manifold_vertices.count == 0 &&
-         duplicated_halfedges.count == 0 && inconsistent_orientation_edges.count == 0 &&
-         non_orientable_components.count == 0;
+  for (const Item& it : items())
+    if (it.count) return false;
+  return true;
 }
 
 std::string MeshFindings::summary() const {
@@ -541,8 +564,10 @@ std::string MeshFindings::summary() const {
     o << label << ": V=" << t.vertices << " (used " << t.used_vertices << ") F=" << t.faces << " E=" << t.edges
       << " components=" << t.components << " boundary loops=" << t.boundary_loops << " (edges " << t.boundary_edges
       << ") chi=" << t.euler_characteristic << " genus=";
-    if (t.genus) o << *t.genus;
-    else o << "n/a (non-manifold)";
+    if (t.genus)
+      o << *t.genus;
+    else
+      o << "n/a (non-manifold)";
     o << "\n";
   };
   topo("input", input);
@@ -552,38 +577,30 @@ std::string MeshFindings::summary() const {
     << " max " << edge_lengths.max << "\n";
   o << "sharp edges (> " << sharp_angle_degrees << " deg): " << sharp_edges << "\n";
   if (polygons_not_triangles) o << "polygons (not triangles): " << polygons_not_triangles << "\n";
-  auto item = [&](const char* what, const Finding& f) {
-    if (f.count) o << what << ": " << f.count << " [" << list_indices(f) << "]\n";
-  };
-  auto edge_item = [&](const char* what, const EdgeFinding& f) {
-    if (f.count) o << what << ": " << f.count << " [" << list_edges(f) << "]\n";
-  };
-  item("NaN/Inf vertices", nonfinite_vertices);
-  item("faces with out-of-range indices", out_of_range_faces);
-  item("faces with fewer than 3 corners", too_few_corner_faces);
-  item("faces with repeated indices", repeated_index_faces);
-  item("zero-area faces", zero_area_faces);
-  item("sliver faces", sliver_faces);
-  item("duplicate faces", duplicate_faces);
-  item("duplicate vertex positions", duplicate_positions);
-  item("vertices within the weld tolerance of another", near_duplicate_vertices);
-  item("unreferenced vertices", unreferenced_vertices);
-  edge_item("non-manifold edges", non_manifold_edges);
-  item("non-manifold vertices", non_manifold_vertices);
-  edge_item("duplicated directed half-edges", duplicated_halfedges);
-  edge_item("inconsistently oriented edges", inconsistent_orientation_edges);
-  item("non-orientable components (first face)", non_orientable_components);
-  if (clean()) o << "findings: none\n";
+  bool any = false;
+  for (const Item& it : items()) {
+    if (!it.count) continue;
+    any = true;
+    o << it.what << ": " << it.count << " [";
+    const size_t step = it.edges ? 2 : 1;
+    for (size_t i = 0; i < it.examples.size(); i += step) {
+      o << (i ? ", " : "");
+      if (it.edges)
+        o << "(" << it.examples[i] << "," << it.examples[i + 1] << ")";
+      else
+        o << it.examples[i];
+    }
+    o << (size_t(it.count) * step > it.examples.size() ? ", ...]\n" : "]\n");
+  }
+  if (!any) o << "findings: none\n";
   if (repaired) {
-    for (const auto& r : repairs) o << "repaired: " << r << "\n";
+    for (const auto& r : repairs) o << "repaired: " << r.detail << "\n";
     topo("repaired", result);
   }
   return o.str();
 }
 
-MeshFindings validate(const PolygonSoup& soup, const RepairOptions& opt) {
-  return run_validation(soup, opt).findings;
-}
+MeshFindings validate(const PolygonSoup& soup, const RepairOptions& opt) { return run_validation(soup, opt).findings; }
 
 Surface prepare_surface(const PolygonSoup& soup, const RepairOptions& opt, MeshFindings* findings_out) {
   detail::check_limit(soup.points.size(), opt.limits.max_vertices, "vertices", "max_vertices");
@@ -654,11 +671,12 @@ Surface prepare_surface(const PolygonSoup& soup, const RepairOptions& opt, MeshF
   if (welded) {
     std::ostringstream o;
     o << "welded " << welded << " vertices onto vertices within " << opt.weld_tolerance << " x bbox diagonal";
-    m.repairs.push_back(o.str());
+    m.repairs.push_back({"weld_duplicates", welded, o.str()});
   }
   if (degenerate)
-    m.repairs.push_back("dropped " + std::to_string(degenerate) +
-                        " degenerate triangles (repeated corner after welding, zero area or sliver)");
+    m.repairs.push_back({"drop_degenerate_faces", degenerate,
+                         "dropped " + std::to_string(degenerate) +
+                             " degenerate triangles (repeated corner after welding, zero area or sliver)"});
 
   // Duplicate triangles (same vertex set): keep the first.
   {
@@ -671,7 +689,8 @@ Surface prepare_surface(const PolygonSoup& soup, const RepairOptions& opt, MeshF
     };
     std::vector<std::array<int64_t, 3>> keys(tris.size());
     for (uint32_t t = 0; t < tris.size(); ++t) keys[t] = key(t);
-    std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return keys[a] != keys[b] ? keys[a] < keys[b] : a < b; });
+    std::sort(order.begin(), order.end(),
+              [&](uint32_t a, uint32_t b) { return keys[a] != keys[b] ? keys[a] < keys[b] : a < b; });
     std::vector<char> drop(tris.size(), 0);
     int64_t dups = 0;
     for (size_t k = 1; k < order.size(); ++k)
@@ -683,7 +702,9 @@ Surface prepare_surface(const PolygonSoup& soup, const RepairOptions& opt, MeshF
       tris.resize(w);
       tri_face.resize(w);
       m.dropped_duplicate_faces = dups;
-      m.repairs.push_back("dropped " + std::to_string(dups) + " duplicate triangles (same vertices as an earlier one)");
+      m.repairs.push_back(
+          {"drop_duplicate_faces", dups,
+           "dropped " + std::to_string(dups) + " duplicate triangles (same vertices as an earlier one)"});
     }
   }
   auto as_faces = [&]() {
@@ -725,16 +746,19 @@ Surface prepare_surface(const PolygonSoup& soup, const RepairOptions& opt, MeshF
     size_t w = 0;
     int64_t dropped = 0;
     for (size_t t = 0; t < tris.size(); ++t)
-      if (!drop[t]) tris[w] = tris[t], tri_face[w] = tri_face[t], ++w;
-      else ++dropped;
+      if (!drop[t])
+        tris[w] = tris[t], tri_face[w] = tri_face[t], ++w;
+      else
+        ++dropped;
     tris.resize(w);
     tri_face.resize(w);
     m.dropped_non_manifold_faces += dropped;
     if (round == 7) refuse("non-manifold edges remain after dropping faces, e.g. " + list_edges(nm));
   }
   if (m.dropped_non_manifold_faces)
-    m.repairs.push_back("dropped " + std::to_string(m.dropped_non_manifold_faces) +
-                        " triangles at non-manifold edges (kept the two best-matching faces of each)");
+    m.repairs.push_back({"drop_non_manifold_faces", m.dropped_non_manifold_faces,
+                         "dropped " + std::to_string(m.dropped_non_manifold_faces) +
+                             " triangles at non-manifold edges (kept the two best-matching faces of each)"});
   if (tris.empty()) refuse("no faces are left after dropping degenerate and duplicate ones");
 
   // Orientation: consistent per component, keeping the majority's.
@@ -745,7 +769,8 @@ Surface prepare_surface(const PolygonSoup& soup, const RepairOptions& opt, MeshF
     if (!orient(F, flip, &bad, true)) {
       std::ostringstream o;
       for (size_t i = 0; i < bad.size() && i < opt.max_listed; ++i) o << (i ? ", " : "") << tri_face[size_t(bad[i])];
-      refuse(std::to_string(bad.size()) + " components are non-orientable (a Moebius-like band), at input faces " + o.str());
+      refuse(std::to_string(bad.size()) + " components are non-orientable (a Moebius-like band), at input faces " +
+             o.str());
     }
     int64_t flipped = 0;
     for (size_t t = 0; t < tris.size(); ++t)
@@ -754,7 +779,9 @@ Surface prepare_surface(const PolygonSoup& soup, const RepairOptions& opt, MeshF
       refuse(std::to_string(m.inconsistent_orientation_edges.count) + " edges are inconsistently oriented, e.g. " +
              list_edges(m.inconsistent_orientation_edges));
     m.reoriented_faces = flipped;
-    if (flipped) m.repairs.push_back("flipped " + std::to_string(flipped) + " triangles to orient every component consistently");
+    if (flipped)
+      m.repairs.push_back({"reorient_faces", flipped,
+                           "flipped " + std::to_string(flipped) + " triangles to orient every component consistently"});
   }
 
   // Non-manifold vertices: one copy per fan of faces.
@@ -766,7 +793,8 @@ Surface prepare_surface(const PolygonSoup& soup, const RepairOptions& opt, MeshF
     for (size_t v = 0; v < nv; ++v)
       if (fans[v] > 1) nmv.add(int64_t(v), opt.max_listed);
     if (nmv.count && !opt.split_non_manifold_vertices)
-      refuse(std::to_string(nmv.count) + " non-manifold vertices (faces around them form several fans): " + list_indices(nmv));
+      refuse(std::to_string(nmv.count) +
+             " non-manifold vertices (faces around them form several fans): " + list_indices(nmv));
     if (nmv.count) {
       // Corners at each non-manifold vertex, grouped by fan through the edges at it.
       struct Corner {
@@ -778,7 +806,8 @@ Surface prepare_surface(const PolygonSoup& soup, const RepairOptions& opt, MeshF
       for (uint32_t t = 0; t < tris.size(); ++t)
         for (int k = 0; k < 3; ++k)
           if (fans[size_t(tris[t][k])] > 1) corners.push_back({tris[t][k], t, k});
-      std::sort(corners.begin(), corners.end(), [](const Corner& a, const Corner& b) { return a.v != b.v ? a.v < b.v : a.t < b.t; });
+      std::sort(corners.begin(), corners.end(),
+                [](const Corner& a, const Corner& b) { return a.v != b.v ? a.v < b.v : a.t < b.t; });
       for (size_t i = 0; i < corners.size();) {
         size_t j = i;
         while (j < corners.size() && corners[j].v == corners[i].v) ++j;
@@ -818,8 +847,9 @@ Surface prepare_surface(const PolygonSoup& soup, const RepairOptions& opt, MeshF
         i = j;
       }
       m.split_vertices = int64_t(source_of_new.size());
-      m.repairs.push_back("split " + std::to_string(nmv.count) + " non-manifold vertices into one vertex per fan (" +
-                          std::to_string(source_of_new.size()) + " copies added)");
+      m.repairs.push_back({"split_non_manifold_vertices", nmv.count,
+                           "split " + std::to_string(nmv.count) + " non-manifold vertices into one vertex per fan (" +
+                               std::to_string(source_of_new.size()) + " copies added)"});
     }
   }
 
@@ -844,7 +874,8 @@ Surface prepare_surface(const PolygonSoup& soup, const RepairOptions& opt, MeshF
   }
   m.dropped_unreferenced_vertices = unreferenced;
   if (unreferenced)
-    m.repairs.push_back("dropped " + std::to_string(unreferenced) + " vertices that no face uses");
+    m.repairs.push_back({"drop_unreferenced_vertices", unreferenced,
+                         "dropped " + std::to_string(unreferenced) + " vertices that no face uses"});
 
   // Unit frame: bbox centre at the origin, diagonal 1.
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(HUGE_VAL), hi = Eigen::Vector3d::Constant(-HUGE_VAL);
@@ -860,7 +891,8 @@ Surface prepare_surface(const PolygonSoup& soup, const RepairOptions& opt, MeshF
   S.to_unit.scale = 1.0 / diag;
 
   S.mesh.reserve(size_t(next), tris.size() * 3 / 2 + 3, tris.size());
-  for (size_t k = 0; k < size_t(next); ++k) S.mesh.add_vertex(to_om(S.to_unit.to_unit(pts[size_t(S.input_vertex_of[k])])));
+  for (size_t k = 0; k < size_t(next); ++k)
+    S.mesh.add_vertex(to_om(S.to_unit.to_unit(pts[size_t(S.input_vertex_of[k])])));
   S.input_face_of.reserve(tris.size());
   for (size_t t = 0; t < tris.size(); ++t) {
     const auto& tri = tris[t];
@@ -868,7 +900,8 @@ Surface prepare_surface(const PolygonSoup& soup, const RepairOptions& opt, MeshF
                               TriMesh::VertexHandle(mesh_index[size_t(tri[1])]),
                               TriMesh::VertexHandle(mesh_index[size_t(tri[2])]));
     if (!fh.is_valid())
-      refuse("input face " + std::to_string(tri_face[t]) + " cannot join the mesh after repair (complex vertex or edge)");
+      refuse("input face " + std::to_string(tri_face[t]) +
+             " cannot join the mesh after repair (complex vertex or edge)");
     S.input_face_of.push_back(int(tri_face[t]));
   }
 

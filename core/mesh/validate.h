@@ -112,7 +112,23 @@ struct MeshFindings {
   int64_t split_vertices = 0;      // copies added by splitting non-manifold vertices
   int64_t reoriented_faces = 0;    // triangles flipped to make components consistent
   Topology result;                 // topology of the repaired triangle mesh
-  std::vector<std::string> repairs;  // one sentence per repair done
+  struct Repair {
+    std::string action;  // snake_case: weld_duplicates, drop_degenerate_faces, ...
+    int64_t count = 0;
+    std::string detail;  // one sentence
+  };
+  std::vector<Repair> repairs;  // in the order they were done
+
+  // Every finding kind in one list (zero counts included), for reports:
+  // kind is a snake_case name, what a phrase; edge findings list their
+  // examples as flattened vertex pairs.
+  struct Item {
+    std::string kind, what;
+    int64_t count = 0;
+    std::vector<int64_t> examples;
+    bool edges = false;
+  };
+  std::vector<Item> items() const;
 
   // True when nothing at all was found (a clean closed or open manifold).
   bool clean() const;

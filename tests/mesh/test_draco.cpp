@@ -151,3 +151,17 @@ TEST(DracoEncode, RefusesWhatItCannotCarry) {
   o.quantization_bits = 0;
   EXPECT_THROW(encode_draco(s, o), InvalidInput);
 }
+
+TEST(DracoExact, KeepsDegenerateAndDuplicateFaces) {
+  // Exact mode carries whatever the soup holds; validation happens later.
+  PolygonSoup s;
+  s.points = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}};
+  s.polygons = {{0, 1, 2}, {0, 1, 2}, {0, 0, 1}, {2, 1, 3, 3}, {1, 1, 1}};
+  expect_bit_exact(s, decode_draco(encode_draco(s)));
+}
+
+TEST(DracoEncode, RefusesAMeshWithoutFaces) {
+  PolygonSoup s;
+  s.points = {{1, 2, 3}};
+  EXPECT_THROW(encode_draco(s), InvalidInput);
+}

@@ -1,3 +1,6 @@
+// OpenMesh's add_vertex copies a default-constructed point; GCC 12 flags it.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+
 // Readers and writers: every format and variant the issue lists, format by
 // content, limits, and bad bytes refused with a message that says where.
 #include <gtest/gtest.h>
@@ -267,4 +270,24 @@ TEST(Writers, FilesAndMeshes) {
   EXPECT_THROW(write_mesh(dir + "/cube.xyz", s), InvalidInput);
   EXPECT_THROW(write_mesh("/nonexistent-dir/x/cube.obj", s), InvalidInput);
   EXPECT_THROW(read_mesh(dir + "/does-not-exist.obj"), InvalidInput);
+}
+
+TEST(ToSoup, TriAndQuadMeshesSkipDeletedElements) {
+  QuadMesh q;
+  std::vector<QuadMesh::VertexHandle> v;
+  for (int i = 0; i < 6; ++i) v.push_back(q.add_vertex(QuadMesh::Point(i % 3, i / 3, 0)));
+  q.add_face(v[0], v[1], v[4], v[3]);
+  q.add_face(v[1], v[2], v[5], v[4]);
+  PolygonSoup s = to_soup(q);
+  EXPECT_EQ(s.polygons, P({{0, 1, 4, 3}, {1, 2, 5, 4}}));
+  q.delete_face(q.face_handle(0), true);  // drops vertices 0 and 3 too
+  s = to_soup(q);
+  ASSERT_EQ(s.points.size(), 4u);
+  EXPECT_EQ(s.polygons, P({{0, 1, 3, 2}}));
+  EXPECT_EQ(s.points[3], Eigen::Vector3d(2, 1, 0));
+
+  TriMesh t;
+  auto a = t.add_vertex({0, 0, 0}), b = t.add_vertex({1, 0, 0}), c = t.add_vertex({0, 1, 0});
+  t.add_face(a, b, c);
+  EXPECT_EQ(to_soup(t).polygons, P({{0, 1, 2}}));
 }
