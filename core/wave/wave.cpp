@@ -8,6 +8,7 @@
 
 #include "core/common/errors.h"
 #include "core/wave/block_system.h"
+#include "core/wave/reduced_system.h"
 
 namespace wq {
 
@@ -238,11 +239,15 @@ WaveResult solve_wave(const WaveProblem& problem, const WaveOptions& options, St
   const double init_end = 0.3;
 
   std::vector<Vector4d> f;
-  if (options.method == WaveMethod::Indirect || options.init == WaveInit::Linear) {
+  const bool pgp_needed = options.method == WaveMethod::Indirect || options.init == WaveInit::Pgp;
+  if (pgp_needed) {
     // The PGP-style variables g = (cos theta, sin theta, cos phi, sin phi).
     BlockSystem pgp(problem, wave_detail::pgp_rows(problem), wave_detail::pgp_free_bits(problem));
     std::vector<Vector4d> g(nv, Vector4d::Zero());
-    if (options.init == WaveInit::Linear) {
+    if (options.init == WaveInit::Seed) {
+      std::uniform_int_distribution<int> pick(0, nv - 1);
+      g[pick(rng)] = Vector4d(1, 0, 1, 0);
+    } else {
       // Start (r, 0, r, 0): every matching Q_kappa maps it to itself, so the
       // iteration does not depend on the representatives (gauge test).
       std::uniform_real_distribution<double> uni(0.5, 1.5);
@@ -253,11 +258,9 @@ WaveResult solve_wave(const WaveProblem& problem, const WaveOptions& options, St
       result.init_iterations =
           wave_detail::smallest_eigenvector(pgp, g, options, ctx, 0.0, init_end);
       normalize_pairs(g);
-    } else {
-      std::uniform_int_distribution<int> pick(0, nv - 1);
-      g[pick(rng)] = Vector4d(1, 0, 1, 0);
     }
     if (options.method == WaveMethod::Indirect) {
+      result.init_energy = wave_energy(problem, products(g), options.w_norm, options.w_rank).total();
       const auto lm = wave_detail::minimize_lm(pgp, wave_detail::VertexTerms::PairNorms,
                                                options.w_norm, options.w_norm, g, options, ctx,
                                                init_end, 1.0);
@@ -265,23 +268,21 @@ WaveResult solve_wave(const WaveProblem& problem, const WaveOptions& options, St
       result.accepted_steps = lm.accepted;
       result.energy_history = lm.energy;
       result.stop_reason = lm.stop_reason;
-      f = products(g);
-      result.init_energy = wave_energy(problem, f, options.w_norm, options.w_rank).total();
-    } else {
-      f = products(g);
     }
-  } else {
-    f.assign(nv, Vector4d::Zero());
-    std::uniform_int_distribution<int> pick(0, nv - 1);
-    f[pick(rng)] = Vector4d(1, 0, 0, 0);
+    f = products(g);
   }
 
   if (options.method == WaveMethod::Direct) {
-    BlockSystem wave(problem, wave_detail::wave_rows(problem), wave_detail::wave_free_bits(problem));
+    wave_detail::ReducedWaveSystem wave(problem);
+    if (options.init == WaveInit::Linear) {
+      f = wave.initialize(options, ctx, result.init_iterations, 0.0, init_end);
+    } else if (options.init == WaveInit::Seed) {
+      f.assign(nv, Vector4d::Zero());
+      std::uniform_int_distribution<int> pick(0, nv - 1);
+      f[pick(rng)] = Vector4d(1, 0, 0, 0);
+    }
     result.init_energy = wave_energy(problem, f, options.w_norm, options.w_rank).total();
-    const auto lm = wave_detail::minimize_lm(wave, wave_detail::VertexTerms::NormAndRank,
-                                             options.w_norm, options.w_rank, f, options, ctx,
-                                             init_end, 1.0);
+    const auto lm = wave.minimize(f, options, ctx, init_end, 1.0);
     result.iterations = lm.iterations;
     result.accepted_steps = lm.accepted;
     result.energy_history = lm.energy;
@@ -299,7 +300,7 @@ WaveResult solve_wave(const WaveProblem& problem, const WaveOptions& options, St
   ctx.log().info(
       "wave: {} vertices, {} init, {} method: {} inverse iterations, {} LM iterations ({} accepted, "
       "{}); E = {:.3e} (edge {:.3e}, norm {:.3e}, rank {:.3e}); {:.3f} s",
-      nv, options.init == WaveInit::Linear ? "linear" : "seed",
+      nv, options.init == WaveInit::Linear ? "linear" : options.init == WaveInit::Seed ? "seed" : "pgp",
       options.method == WaveMethod::Direct ? "direct" : "indirect", result.init_iterations,
       result.iterations, result.accepted_steps, result.stop_reason, energy.total(), energy.edge,
       energy.norm, energy.rank, seconds);

@@ -14,7 +14,13 @@
 
 namespace wq {
 
-enum class WaveInit { Linear, Seed };
+// Linear: smallest eigenvector of eq. 19's edge energy on cc with (cs, sc, ss)
+//   minimized out, projected per vertex to unit rank 1 (one scalar V x V
+//   factorization; the default).
+// Seed: the paper's, all zero but one random vertex (1, 0, 0, 0).
+// Pgp: ALGORITHM.md §5's PGP-style eigenvector on (cos, sin, cos, sin)
+//   (a 4V x 4V factorization: costlier, kept for comparison).
+enum class WaveInit { Linear, Seed, Pgp };
 enum class WaveMethod { Direct, Indirect };
 
 struct WaveOptions {

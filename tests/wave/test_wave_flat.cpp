@@ -222,6 +222,19 @@ TEST(WaveFlat, SeedInitializationReachesTheSameWave) {
   EXPECT_LT(max_error_up_to_sign(c, seed, expected_square), 1e-6);
 }
 
+TEST(WaveFlat, PgpInitializationReachesTheSameWave) {
+  FlatCase c = test::make_flat_square(40, 0.0, kMu, kEta);
+  const WaveProblem p = make_wave_problem(c.mesh, c.fields);
+  StageContext ctx;
+  WaveOptions o;
+  o.init = WaveInit::Pgp;
+  const WaveResult r = solve_wave(p, o, ctx);
+  EXPECT_LT(r.energy(), 1e-12);
+  EXPECT_LT(r.iterations, 20);
+  EXPECT_LT(max_error_up_to_sign(c, r, expected_square), 1e-6);
+  expect_constraints_exact(p, r);
+}
+
 TEST(WaveFlat, DirectResidualNoLargerThanIndirect) {
   FlatCase c = test::make_flat_square(50, 0.0, kMu, kEta);
   const WaveProblem p = make_wave_problem(c.mesh, c.fields);
