@@ -162,6 +162,10 @@ void RedisClient::disconnect() {
 }
 
 void RedisClient::fail(const std::string& what) {
+  // A connection the server closed (it restarted, or dropped idle clients)
+  // fails with EOF or a reset; a timeout or a refused connect does not.
+  stale_ = ctx_ && (ctx_->err == REDIS_ERR_EOF ||
+                    (ctx_->err == REDIS_ERR_IO && (errno == ECONNRESET || errno == EPIPE)));
   std::string msg = "Redis at " + endpoint_.host + ":" + std::to_string(endpoint_.port) +
                     " unavailable: " + what;
   if (ctx_ && ctx_->err) msg += std::string(" (") + ctx_->errstr + ")";
@@ -214,10 +218,25 @@ RedisReply RedisClient::read_reply() {
   return RedisReply(static_cast<redisReply*>(raw));
 }
 
+template <class F>
+auto RedisClient::once_more_if_stale(F&& f) {
+  const bool reused = ctx_ != nullptr;
+  try {
+    return f();
+  } catch (const RedisUnavailable&) {
+    // A pooled connection that died while idle (Redis restarted) never got
+    // the command to a live server: one more try on a new connection.
+    if (!reused || !stale_) throw;
+    return f();
+  }
+}
+
 RedisReply RedisClient::command_unchecked(const std::vector<std::string_view>& args) {
-  connect();
-  append(args);
-  return read_reply();
+  return once_more_if_stale([&] {
+    connect();
+    append(args);
+    return read_reply();
+  });
 }
 
 RedisReply RedisClient::command(const std::vector<std::string_view>& args) {
@@ -228,23 +247,28 @@ RedisReply RedisClient::command(const std::vector<std::string_view>& args) {
 
 RedisReply RedisClient::blocking_command(const std::vector<std::string_view>& args,
                                          std::chrono::milliseconds block) {
-  connect();
-  set_socket_timeout(options_.command_timeout + block);
-  append(args);
-  RedisReply r = read_reply();
-  set_socket_timeout(options_.command_timeout);
+  RedisReply r = once_more_if_stale([&] {
+    connect();
+    set_socket_timeout(options_.command_timeout + block);
+    append(args);
+    RedisReply reply = read_reply();
+    set_socket_timeout(options_.command_timeout);
+    return reply;
+  });
   r.check();
   return r;
 }
 
 std::vector<RedisReply> RedisClient::pipeline(
     const std::vector<std::vector<std::string_view>>& commands) {
-  connect();
-  for (const auto& c : commands) append(c);
-  std::vector<RedisReply> out;
-  out.reserve(commands.size());
-  for (size_t i = 0; i < commands.size(); ++i) out.push_back(read_reply());
-  return out;
+  return once_more_if_stale([&] {
+    connect();
+    for (const auto& c : commands) append(c);
+    std::vector<RedisReply> out;
+    out.reserve(commands.size());
+    for (size_t i = 0; i < commands.size(); ++i) out.push_back(read_reply());
+    return out;
+  });
 }
 
 RedisReply RedisClient::eval(const std::string& script,

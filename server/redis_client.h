@@ -95,8 +95,9 @@ struct RedisClientOptions {
 };
 
 // One connection. Every call connects first when there is no live connection,
-// so a connection lost to a Redis restart comes back on the next call. An I/O
-// failure throws RedisUnavailable and drops the connection.
+// and a call on a connection the server closed meanwhile (a Redis restart) is
+// sent once more on a new one. An I/O failure throws RedisUnavailable and
+// drops the connection.
 class RedisClient {
  public:
   RedisClient(RedisEndpoint endpoint, RedisClientOptions options = {});
@@ -134,10 +135,13 @@ class RedisClient {
   RedisReply read_reply();
   void set_socket_timeout(std::chrono::milliseconds t);
   [[noreturn]] void fail(const std::string& what);
+  template <class F>
+  auto once_more_if_stale(F&& f);
 
   RedisEndpoint endpoint_;
   RedisClientOptions options_;
   redisContext* ctx_ = nullptr;
+  bool stale_ = false;  // the last failure was a connection the server had closed
 };
 
 // A fixed number of connections shared by threads (the gRPC threads of an API

@@ -6,8 +6,10 @@
 
 #include <google/protobuf/util/time_util.h>
 
+#include "core/pipeline.h"
 #include "server/logging.h"
 #include "server/redis_streams.h"
+#include "server/server.h"
 
 namespace wq::server {
 
@@ -883,6 +885,22 @@ size_t RedisJobStore::depth() {
 std::vector<std::string> RedisJobStore::close() {
   closed_ = true;
   return {};  // entries stay in the stream: other workers take them
+}
+
+std::shared_ptr<RedisJobStore> make_redis_backend(const ServerOptions& o) {
+  RedisQueueOptions ro;
+  ro.queue_depth = o.queue_depth;
+  ro.result_ttl = std::chrono::seconds(o.result_ttl_s);
+  ro.claim_idle_timeout = std::chrono::seconds(o.queue_claim_timeout_s);
+  ro.max_deliveries = o.queue_max_deliveries;
+  // A job the pipeline could not stop at its deadline stops being renewed a
+  // grace period later, so it reruns elsewhere and, hanging every time, ends
+  // as a poison job instead of holding a worker forever.
+  if (o.job_timeout_s > 0) ro.max_claim_hold = std::chrono::seconds(o.job_timeout_s + o.shutdown_grace_s + 60);
+  ro.stage_count = static_cast<int>(kStages.size());
+  // gRPC threads and workers each hold a connection while they talk to Redis.
+  ro.connections = static_cast<size_t>(std::max(8, 2 * o.workers + 8));
+  return std::make_shared<RedisJobStore>(parse_redis_url(o.queue), ro);
 }
 
 }  // namespace wq::server

@@ -116,6 +116,9 @@ class RedisJobStore : public JobStore, public JobQueue {
   size_t depth() override;
   std::vector<std::string> close() override;
 
+  // How often a worker should renew its claims: a third of the idle timeout,
+  // so two renewals may be lost before another worker takes the job.
+  std::chrono::milliseconds keep_alive_interval() const { return options_.claim_idle_timeout / 3; }
   // Pings Redis; false when unreachable (health checks).
   bool reachable();
   const std::string& consumer() const { return options_.consumer; }
@@ -201,5 +204,11 @@ class RedisJobStore : public JobStore, public JobQueue {
   std::set<std::shared_ptr<CancelWatcher>> cancel_watchers_;
   std::thread cancel_thread_;
 };
+
+struct ServerOptions;
+// The backend wavequad-server runs with --queue redis://...: one object is both
+// the server's JobStore and its JobQueue. Throws std::invalid_argument for a
+// bad URL.
+std::shared_ptr<RedisJobStore> make_redis_backend(const ServerOptions& options);
 
 }  // namespace wq::server

@@ -76,6 +76,17 @@ TEST(RedisClient, UnavailableWhileDownAndReconnectsAfterRestart) {
   EXPECT_EQ(c.command({"GET", "kept"}).value().string(), "1");  // AOF replayed
 }
 
+TEST(RedisClient, AConnectionClosedByARestartIsReplacedTransparently) {
+  RedisServerFixture redis;
+  RedisClient c(redis.endpoint(), RedisClientOptions{200ms, 1000ms});
+  c.command({"SET", "kept", "1"});
+  redis.restart();
+  EXPECT_EQ(c.command({"GET", "kept"}).value().string(), "1");
+  redis.restart();
+  auto r = c.pipeline({{"INCR", "kept"}, {"INCR", "kept"}});
+  EXPECT_EQ(r[1].value().integer(), 3);  // each command ran once
+}
+
 TEST(RedisClient, CommandTimeoutIsUnavailable) {
   RedisServerFixture redis;
   RedisClient c(redis.endpoint(), RedisClientOptions{200ms, 300ms});
@@ -96,7 +107,6 @@ TEST(RedisClient, EvalReloadsScriptsAfterARestart) {
   const std::string script = "return redis.call('INCRBY', KEYS[1], ARGV[1])";
   EXPECT_EQ(c.eval(script, {"x"}, {"5"}).value().integer(), 5);
   redis.restart();  // the script cache is gone, the data is not
-  EXPECT_THROW(c.command({"PING"}), RedisUnavailable);  // the old connection broke
   EXPECT_EQ(c.eval(script, {"x"}, {"2"}).value().integer(), 7);
 }
 

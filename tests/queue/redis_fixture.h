@@ -9,7 +9,7 @@
 #include <string>
 #include <thread>
 
-#include "queue/process.h"
+#include "process.h"
 #include "server/redis_client.h"
 
 namespace wq::testing {
