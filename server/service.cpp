@@ -196,7 +196,8 @@ class WatchStream : public EventStream<JobEvent> {
       auto job = svc_->store().get(id_);
       if (!job) return Status(StatusCode::NOT_FOUND, "no job " + req.name() + " (it never existed or expired)");
       remember(*job);
-      if (is_terminal(job->state())) {
+      const bool replay = req.has_after_sequence() && req.after_sequence() < job->last_sequence();
+      if (is_terminal(job->state()) && !replay) {
         send(event_of(JobEvent::KIND_SNAPSHOT, *job));
         JobEvent fin = event_of(JobEvent::KIND_FINISHED, *job);
         attach_result(fin);
@@ -204,7 +205,8 @@ class WatchStream : public EventStream<JobEvent> {
         return Status::OK;
       }
       send(event_of(JobEvent::KIND_SNAPSHOT, *job));
-      auto sub = svc_->store().watch(id_, job->last_sequence(), [this](const JobEvent& ev) { on_event(ev); });
+      const uint64_t after = replay ? req.after_sequence() : job->last_sequence();
+      auto sub = svc_->store().watch(id_, after, [this](const JobEvent& ev) { on_event(ev); });
       if (!sub) return Status(StatusCode::NOT_FOUND, "job " + req.name() + " expired");
       set_subscription(std::move(sub));
       return Status::OK;

@@ -122,7 +122,9 @@ void WorkerPool::run_job(const Claim& claim, const std::string& worker) {
 
   std::string last_stage;
   Clock::time_point last_report{};
+  std::mutex sink_mu;  // the pipeline may report from its own threads
   auto sink = [&](const Progress& p) {
+    std::lock_guard<std::mutex> g(sink_mu);
     auto now = Clock::now();
     if (p.stage != last_stage) {
       last_stage = p.stage;
