@@ -14,8 +14,6 @@
 // 6. Charts: the face components between diagonals and cuts, each checked
 //    (disk, one boundary loop, 4 distinct corners, 4 whole sides).
 #include <algorithm>
-#include <cstdio>
-#include <cstdlib>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -567,10 +565,16 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
       dist[src] = 0;
       touched.push_back(src);
       pq.push({0.0, src});
+      // The fallback may roam outside the cell; bound its work so a hopeless
+      // cell costs O(cell) and the whole stage stays O(n log n).
+      const size_t budget = pass == 0 ? std::numeric_limits<size_t>::max()
+                                      : static_cast<size_t>(options.fallback_search_factor * cell.corners) + 64;
+      size_t settled = 0;
       while (!pq.empty()) {
         const auto [d, v] = pq.top();
         pq.pop();
         if (d > dist[v]) continue;
+        if (++settled > budget) break;
         if (v == dst) {
           found = true;
           break;
@@ -619,7 +623,6 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
       cell.diagonal = id;
     } else {
       ++out.failed_diagonals;
-      if (std::getenv("WQ_MSC_DEBUG")) fprintf(stderr, "failed cell %d min %d max %d touches %d %d corners %d order %zu\n", c, s.mesh_vertex[src], s.mesh_vertex[dst], cell.touches_min, cell.touches_max, cell.corners, oi);
     }
     for (int v : touched) dist[v] = std::numeric_limits<double>::infinity(), prev_edge[v] = -1;
     touched.clear();

@@ -35,6 +35,9 @@ struct MscOptions {
   double cell_border_factor = 2.0;
   double outside_cell_factor = 10.0;
   double outside_cell_penalty = 1000.0;
+  // The fallback search of a diagonal settles at most this many vertices
+  // per face corner of its cell.
+  double fallback_search_factor = 4.0;
   // Extrema on a feature are lifted this far above (below) every neighbour
   // so that each side of the feature sees a strict extremum there.
   double feature_extremum_lift = 1e-6;
