@@ -30,8 +30,11 @@ void Args::positional(const std::string& name, const std::string& help, bool req
 bool Args::parse(int argc, char** argv) {
   for (int i = 0; i < argc; ++i) {
     std::string a = argv[i];
-    if (a.size() > 2 && a.rfind("--", 0) == 0) {
-      std::string name = a.substr(2), value;
+    const bool long_opt = a.size() > 2 && a.rfind("--", 0) == 0;
+    const bool short_opt = a.size() == 2 && a[0] == '-' && a[1] != '-';  // -o, -h
+    if (long_opt || short_opt) {
+      std::string name = a.substr(long_opt ? 2 : 1), value;
+      if (name == "h") name = "help";
       bool inline_value = false;
       if (auto eq = name.find('='); eq != std::string::npos) {
         value = name.substr(eq + 1);
@@ -104,7 +107,7 @@ std::string Args::help() const {
   o << "\noptions:\n";
   for (auto& name : opt_order_) {
     const Opt& opt = opts_.at(name);
-    o << "  --" << name << (opt.takes_value ? " VALUE" : "");
+    o << (name.size() == 1 ? "  -" : "  --") << name << (opt.takes_value ? " VALUE" : "");
     if (opt.takes_value) o << "  (default: " << (opt.default_value.empty() ? "none" : opt.default_value) << ")";
     o << "\n      " << opt.help << "\n";
   }
