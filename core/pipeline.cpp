@@ -162,6 +162,12 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
   wavequad::v1::Constraints working = constraints;
   const int repair_rounds =
       options.has_chart_repair_rounds() ? int(options.chart_repair_rounds()) : popt.chart_repair_rounds;
+  // With a quad-count target the chart count is only known after the msc;
+  // when N_c * s^2 misses the target, the sizes are rescaled and the fields
+  // recomputed on the prepared (unrefined) surface.
+  const Surface prepared = surface;
+  const bool count_target = constraints.targets().target_case() == wavequad::v1::Targets::kQuads;
+  int count_corrections = 0;
   for (int round = 0;; ++round) {
     {
       StageTimer t(ctx, report, "fields");
@@ -201,7 +207,25 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
       t.figure("invalid_regions", art.complex.invalid_regions.size());
       t.done();
     }
-    if (art.complex.invalid_regions.empty()) break;
+    if (art.complex.invalid_regions.empty()) {
+      const double target = constraints.targets().quads();
+      const double predicted = double(art.complex.charts.size()) * s * s;
+      if (!count_target || count_corrections >= popt.max_count_corrections || predicted <= 0 ||
+          std::abs(predicted - target) <= popt.count_tolerance * target)
+        break;
+      const double factor = std::sqrt(predicted / target);
+      ++count_corrections;
+      ctx.log().info("quad count correction {}: {} charts x {} predict {} quads for a target of {}; sizes x {}",
+                     count_corrections, art.complex.charts.size(), s * s, predicted, target, factor);
+      fopt.target_mu *= factor;
+      fopt.target_eta *= factor;
+      art.sizing.quad_x *= factor;
+      art.sizing.quad_y *= factor;
+      surface = prepared;
+      working = constraints;
+      round = -1;
+      continue;
+    }
     if (round >= repair_rounds) {
       const auto& faces = art.complex.invalid_regions.front();
       Eigen::Vector3d c = Eigen::Vector3d::Zero();

@@ -63,6 +63,10 @@ struct PipelineOptions {
   QuadOptions quads;
   int chart_repair_rounds = 3;  // RemeshOptions.chart_repair_rounds overrides
   double repair_shrink = 0.6;   // size factor where charts failed
+  // With a quad-count target: rerun the fields when the predicted count
+  // (charts x s^2) is off by more than count_tolerance, at most this often.
+  int max_count_corrections = 2;
+  double count_tolerance = 0.05;
 };
 
 // What each stage produced, for --dump, the report and tests.
