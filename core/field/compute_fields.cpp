@@ -54,7 +54,6 @@ void check_options(const FieldOptions& o) {
   positive(o.target_eta, "target_eta");
   positive(o.samples_per_chart_side, "samples_per_chart_side");
   positive(o.subdivision, "subdivision");
-  positive(o.smooth_tie_weight, "smooth_tie_weight");
   if (o.w_size < 0 || o.w_smooth < 0 || o.w_aniso < 0)
     throw InvalidInput("field weights w_size, w_smooth, w_aniso must be non-negative");
   if (o.curvature_rings < 1) throw InvalidInput("field option curvature_rings must be at least 1");

@@ -40,15 +40,16 @@ struct FieldOptions {
   // from every vertex are refused.
   double stroke_max_distance = 0.02;
   double w_size = 1.0;                // w_z
+  // Weight (times w_z) with which every edge prefers the global targets
+  // where no user size applies. It fixes the constants of the curl rows and
+  // the sizes the curl leaves free (the radial size on an annulus whose X is
+  // radial), and is small against the curl rows (about 1/h^2 each).
+  double size_prior_weight = 0.1;
   double w_smooth = 1.0;              // w_s
   double w_aniso = 0.3;               // w_a
   double max_curvature_ratio = 4.0;   // gamma_max
   bool area_weighted_curl = false;    // rows times sqrt|T|
   CurlConvention curl_convention = CurlConvention::Corrected;
-  // The smoothness L P x of eq. 12 is carried by per-vertex averages a tied
-  // to P x with this weight (times w_s): exact as it grows, and it keeps the
-  // normal equations as sparse as the mesh.
-  double smooth_tie_weight = 1e4;
   double samples_per_chart_side = 8;  // k_s of the refinement bound
   uint64_t max_refined_vertices = 4'000'000;
   int max_refinement_rounds = 4;

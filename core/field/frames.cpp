@@ -5,12 +5,8 @@
 namespace wq {
 
 namespace {
-// Angle of X[e] in T_v for the endpoint v (side 0 = v0, 1 = v1) of e.
-double frame_angle_at(const TriMesh& m, const TangentSpaces& ts, const EdgeFrames& fr, int e,
-                      int side) {
-  auto h = m.halfedge_handle(TriMesh::EdgeHandle(e), side);
-  return ts.halfedge_angle[h.idx()] + (side == 1 ? kPi : 0.0) + fr.angle[e];
-}
+// |s_v - 1| above which a vertex is a cone (corner) for the frames.
+constexpr double kConeScale = 0.2;
 double reduce_quarter(double a) {  // to [0, pi/2)
   const double q = kPi / 2;
   a = std::fmod(a, q);
@@ -25,8 +21,16 @@ void compute_matchings(const TriMesh& m, const TangentSpaces& ts, const std::vec
   fr.matching.assign(m.n_edges(), {0, 0});
   for (auto e : m.edges())
     for (int side = 0; side < 2; ++side) {
-      int v = m.from_vertex_handle(m.halfedge_handle(e, side)).idx();
-      double d = psi[v] - frame_angle_at(m, ts, fr, e.idx(), side);
+      auto h = m.halfedge_handle(e, side);
+      int v = m.from_vertex_handle(h).idx();
+      // psi_v relative to the edge direction, measured as the surface turns
+      // (unscaled by s_v): psi_e and the reversal of e-hat are angles in the
+      // edge's plane. Where s_v = 1 this is ALGORITHM.md §0's formula; at
+      // corners (s_v far from 1, e.g. 2 at a square's corner) it keeps
+      // "parallel or perpendicular to X[e]" geometric, which is what the
+      // sizes' parity needs.
+      double d = wrap_angle(psi[v] - ts.halfedge_angle[h.idx()]) / ts.angle_scale[v] -
+                 fr.angle[e.idx()] - (side == 1 ? kPi : 0.0);
       fr.matching[e.idx()][side] = static_cast<int8_t>(mod4(static_cast<int>(std::lround(d / (kPi / 2)))));
     }
 }
@@ -40,8 +44,21 @@ EdgeFrames compute_edge_frames(const TriMesh& m, const TangentSpaces& ts,
     if (!fs.edge_is_feature.empty() && fs.edge_is_feature[e.idx()]) continue;  // X[e] along the feature
     auto h0 = m.halfedge_handle(e, 0), h1 = m.halfedge_handle(e, 1);
     int v0 = m.from_vertex_handle(h0).idx(), v1 = m.from_vertex_handle(h1).idx();
-    double a0 = psi[v0] - ts.halfedge_angle[h0.idx()];
-    double a1 = psi[v1] - ts.halfedge_angle[h1.idx()] - kPi;
+    // Each end's cross relative to e-hat, as the surface turns (unscaled).
+    double a0 = wrap_angle(psi[v0] - ts.halfedge_angle[h0.idx()]) / ts.angle_scale[v0];
+    double a1 = wrap_angle(psi[v1] - ts.halfedge_angle[h1.idx()]) / ts.angle_scale[v1] - kPi;
+    // A cone vertex (s_v far from 1: corners) has no meaningful cross; the
+    // other end decides alone.
+    const bool cone0 = std::abs(ts.angle_scale[v0] - 1) > kConeScale;
+    const bool cone1 = std::abs(ts.angle_scale[v1] - 1) > kConeScale;
+    if (cone0 && !cone1) {
+      fr.angle[e.idx()] = reduce_quarter(a1);
+      continue;
+    }
+    if (cone1 && !cone0) {
+      fr.angle[e.idx()] = reduce_quarter(a0);
+      continue;
+    }
     // Representative of a1 closest to a0 (mod pi/2), then the mean.
     double d = a1 - a0;
     d -= q * std::round(d / q);

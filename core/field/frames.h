@@ -13,7 +13,8 @@ namespace wq {
 EdgeFrames compute_edge_frames(const TriMesh& mesh, const TangentSpaces& tangents,
                                const std::vector<double>& vertex_angle, const FeatureSet& features);
 
-// kappa(v,e) = round((psi_v - angle of X[e] in T_v) / (pi/2)) mod 4.
+// kappa(v,e) = round((psi_v - angle of X[e] at v) / (pi/2)) mod 4, the
+// difference measured unscaled (see frames.cpp).
 void compute_matchings(const TriMesh& mesh, const TangentSpaces& tangents,
                        const std::vector<double>& vertex_angle, EdgeFrames& frames);
 

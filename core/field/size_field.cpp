@@ -1,5 +1,7 @@
 #include "core/field/size_field.h"
 
+#include <chrono>
+#include <array>
 #include <cmath>
 
 #include "core/common/errors.h"
@@ -83,11 +85,22 @@ SizeProblem default_size_problem(const TriMesh& m, const EdgeFrames& fr, const F
 SizeField optimize_size_field(const TriMesh& m, const EdgeFrames& fr, const SizeProblem& prob,
                               const FieldOptions& opt, StageContext& ctx) {
   const int ne = static_cast<int>(m.n_edges()), nv = static_cast<int>(m.n_vertices());
-  // Unknowns: mu~ (ne), eta~ (ne), vertex averages a_m (nv), a_n (nv).
-  auto col = [&](int e, int slot) { return slot * ne + e; };
-  auto acol = [&](int v, int slot) { return 2 * ne + slot * nv + v; };
-  const int ncols = 2 * ne + 2 * nv;
+  // Unknowns: per vertex the log sizes along X_v (slot 0) and Y_v (slot 1).
+  // An edge's log size of slot s is the mean of its endpoints' values, each
+  // taken through the matching (kappa odd swaps the slots): the per-edge
+  // sizes of the paper with the vertex averaging of eq. 12 built in, and a
+  // system as sparse as the mesh (2V unknowns instead of 2E).
+  auto col = [&](int v, int slot) { return slot * nv + v; };
+  std::vector<std::array<int, 2>> ends(ne);
+  for (auto e : m.edges()) {
+    auto h = m.halfedge_handle(e, 0);
+    ends[e.idx()] = {m.from_vertex_handle(h).idx(), m.to_vertex_handle(h).idx()};
+  }
   RowBuilder rb;
+  auto add_edge = [&](int r, int e, int slot, double c) {
+    for (int side = 0; side < 2; ++side)
+      rb.add(r, col(ends[e][side], slot ^ (fr.matching[e][side] & 1)), 0.5 * c);
+  };
 
   // Curl rows (erratum 1 and 2: curl(X/mu) = 0, X with mu and Y with eta).
   std::vector<int> curl_rows;
@@ -110,29 +123,32 @@ SizeField optimize_size_field(const TriMesh& m, const EdgeFrames& fr, const Size
           case CurlConvention::PrintedSign: c = -c; break;
           case CurlConvention::PrintedPairing: along ^= 1; break;
         }
-        rb.add(r, col(ff.edge[j], along), c);
+        add_edge(r, ff.edge[j], along, c);
       }
     }
   }
   ctx.check_cancelled();
 
-  // Size rows: the user's constraints, or the weak prior on every edge.
+  // Size rows: the user's constraints, and the weak prior on every edge.
   std::vector<int> size_rows;
-  if (!prob.sizes.empty()) {
-    for (const auto& s : prob.sizes) {
-      double w = std::sqrt(s.weight);
-      int r = rb.row(w * s.log_size);
-      rb.add(r, col(s.edge, s.slot), w);
-      size_rows.push_back(r);
-    }
-  } else {
-    const double w = std::sqrt(opt.w_size / std::max(1, 2 * ne));
+  for (const auto& s : prob.sizes) {
+    double w = std::sqrt(s.weight);
+    int r = rb.row(w * s.log_size);
+    add_edge(r, s.edge, s.slot, w);
+    size_rows.push_back(r);
+  }
+  {
+    // The prior steps aside where the user constrains a slot.
+    std::vector<uint8_t> user(2 * ne, 0);
+    for (const auto& s : prob.sizes) user[2 * s.edge + s.slot] = 1;
+    const double w = std::sqrt(opt.w_size * opt.size_prior_weight);
     const double lm = std::log(opt.target_mu), ln = std::log(opt.target_eta);
     for (int e = 0; e < ne; ++e) {
       bool swap = !prob.prior_parity.empty() && prob.prior_parity[e];
       for (int slot = 0; slot < 2; ++slot) {
+        if (user[2 * e + slot]) continue;
         int r = rb.row(w * ((slot == 0) != swap ? lm : ln));
-        rb.add(r, col(e, slot), w);
+        add_edge(r, e, slot, w);
         size_rows.push_back(r);
       }
     }
@@ -144,70 +160,90 @@ SizeField optimize_size_field(const TriMesh& m, const EdgeFrames& fr, const Size
     if (a.weight <= 0) continue;
     double w = std::sqrt(a.weight);
     int r = rb.row(w * a.log_ratio);
-    rb.add(r, col(a.edge, 0), w);
-    rb.add(r, col(a.edge, 1), -w);
+    add_edge(r, a.edge, 0, w);
+    add_edge(r, a.edge, 1, -w);
     aniso_rows.push_back(r);
   }
 
-  // Smoothness (eq. 12): a = P x (tie rows), then L a at interior vertices.
-  const double ws = std::sqrt(opt.w_smooth);
-  const double wt = std::sqrt(opt.w_smooth * opt.smooth_tie_weight);
+  // Smoothness (eq. 12): the cot Laplacian of the vertex values at interior
+  // vertices; at boundary vertices the Laplacian along the boundary, so a
+  // harmonic log size such as log r on an annulus costs nothing while the
+  // boundary values are not left free.
   std::vector<double> cotw(ne);
   for (auto e : m.edges()) cotw[e.idx()] = cot_weight(m, e);
-  if (opt.w_smooth > 0) {
+  const double ws = std::sqrt(opt.w_smooth);
+  std::vector<int> smooth_rows;
+  if (opt.w_smooth > 0)
     for (auto v : m.vertices()) {
       if (m.is_isolated(v)) continue;
-      const int deg = static_cast<int>(m.valence(v));
-      for (int slot = 0; slot < 2; ++slot) {
-        int r = rb.row(0.0);
-        rb.add(r, acol(v.idx(), slot), wt);
-        for (auto h : m.voh_range(v)) {
-          auto e = m.edge_handle(h);
-          int side = m.halfedge_handle(e, 0) == h ? 0 : 1;
-          int s = slot ^ (fr.matching[e.idx()][side] & 1);
-          rb.add(r, col(e.idx(), s), -wt / deg);
+      const bool boundary = m.is_boundary(v);
+      std::vector<std::pair<TriMesh::HalfedgeHandle, double>> nbr;
+      double inv_sum = 0;
+      for (auto h : m.voh_range(v)) {
+        auto e = m.edge_handle(h);
+        if (!boundary) {
+          nbr.push_back({h, cotw[e.idx()]});
+        } else if (m.is_boundary(e)) {
+          double inv = 1.0 / std::max(m.calc_edge_length(e), 1e-300);
+          nbr.push_back({h, inv});
+          inv_sum += inv;
         }
       }
-      if (m.is_boundary(v)) continue;  // free boundary: harmonic sizes are not penalized
+      if (boundary) {
+        if (nbr.size() != 2) continue;
+        for (auto& [h, w] : nbr) w *= 2.0 / inv_sum;  // 1D Laplacian, weights summing to 2
+      }
       for (int slot = 0; slot < 2; ++slot) {
         int r = rb.row(0.0);
+        smooth_rows.push_back(r);
         double sum = 0;
-        for (auto h : m.voh_range(v)) {
+        for (const auto& [h, w] : nbr) {
           auto e = m.edge_handle(h);
-          auto w = m.to_vertex_handle(h);
           int side = m.halfedge_handle(e, 0) == h ? 0 : 1;
           // kappa_vw = kappa(v,e) - kappa(w,e): odd couples m_v with n_w.
           int kvw = fr.matching[e.idx()][side] - fr.matching[e.idx()][1 - side];
-          rb.add(r, acol(w.idx(), slot ^ (kvw & 1)), ws * cotw[e.idx()]);
-          sum += cotw[e.idx()];
+          rb.add(r, col(m.to_vertex_handle(h).idx(), slot ^ (kvw & 1)), ws * w);
+          sum += w;
         }
-        rb.add(r, acol(v.idx(), slot), -ws * sum);
+        rb.add(r, col(v.idx(), slot), -ws * sum);
       }
     }
-  }
   ctx.check_cancelled();
 
+  const int ncols = 2 * nv;
   const int nrows = static_cast<int>(rb.rhs.size());
   SparseMatrix a(nrows, ncols);
   a.setFromTriplets(rb.trip.begin(), rb.trip.end());
   Eigen::Map<const Eigen::VectorXd> b(rb.rhs.data(), nrows);
   SparseMatrix at = a.transpose();
   SparseMatrix normal = at * a;
+  // Isolated vertices have no rows: pin them.
+  for (auto v : m.vertices())
+    if (m.is_isolated(v))
+      for (int slot = 0; slot < 2; ++slot) normal.coeffRef(col(v.idx(), slot), col(v.idx(), slot)) += 1.0;
   Eigen::VectorXd atb = at * b;
   ctx.check_cancelled();
+  const auto t0 = std::chrono::steady_clock::now();
   SparseSolver solver;
   solver.factorize(normal, "size field");
   Eigen::VectorXd x = solver.solve(atb);
+  ctx.log().debug("fields: size field {} unknowns, {} nonzeros, solved in {:.3f} s ({})", ncols,
+                  normal.nonZeros(),
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+                  SparseSolver::backend());
   if (!x.allFinite()) throw NumericalFailure("fields: the size-field solve produced non-finite values");
 
   SizeField sf;
   const double lo = std::log(opt.min_chart_size), hi = std::log(opt.max_chart_size);
   sf.log_mu.resize(ne);
   sf.log_eta.resize(ne);
-  for (int e = 0; e < ne; ++e) {
-    sf.log_mu[e] = std::min(std::max(x[col(e, 0)], lo), hi);
-    sf.log_eta[e] = std::min(std::max(x[col(e, 1)], lo), hi);
-  }
+  for (int e = 0; e < ne; ++e)
+    for (int slot = 0; slot < 2; ++slot) {
+      double val = 0;
+      for (int side = 0; side < 2; ++side)
+        val += 0.5 * x[col(ends[e][side], slot ^ (fr.matching[e][side] & 1))];
+      (slot == 0 ? sf.log_mu : sf.log_eta)[e] = std::min(std::max(val, lo), hi);
+    }
   // Energy terms at the solution, and the curl with uniform sizes before.
   Eigen::VectorXd res = a * x - b;
   for (int r : curl_rows) {
@@ -216,34 +252,7 @@ SizeField optimize_size_field(const TriMesh& m, const EdgeFrames& fr, const Size
   }
   for (int r : size_rows) sf.size_term += res[r] * res[r];
   for (int r : aniso_rows) sf.aniso_term += res[r] * res[r];
-  // The paper's smoothness |L P x|^2, evaluated with a = P x exactly.
-  if (opt.w_smooth > 0) {
-    std::vector<double> avg(2 * nv, 0.0);
-    for (auto v : m.vertices()) {
-      if (m.is_isolated(v)) continue;
-      const int deg = static_cast<int>(m.valence(v));
-      for (auto h : m.voh_range(v)) {
-        auto e = m.edge_handle(h);
-        int side = m.halfedge_handle(e, 0) == h ? 0 : 1;
-        for (int slot = 0; slot < 2; ++slot)
-          avg[slot * nv + v.idx()] += x[col(e.idx(), slot ^ (fr.matching[e.idx()][side] & 1))] / deg;
-      }
-    }
-    for (auto v : m.vertices()) {
-      if (m.is_isolated(v) || m.is_boundary(v)) continue;
-      for (int slot = 0; slot < 2; ++slot) {
-        double lap = 0;
-        for (auto h : m.voh_range(v)) {
-          auto e = m.edge_handle(h);
-          int side = m.halfedge_handle(e, 0) == h ? 0 : 1;
-          int kvw = fr.matching[e.idx()][side] - fr.matching[e.idx()][1 - side];
-          int w = m.to_vertex_handle(h).idx();
-          lap += cotw[e.idx()] * (avg[(slot ^ (kvw & 1)) * nv + w] - avg[slot * nv + v.idx()]);
-        }
-        sf.smooth_term += opt.w_smooth * lap * lap;
-      }
-    }
-  }
+  for (int r : smooth_rows) sf.smooth_term += res[r] * res[r];
   return sf;
 }
 

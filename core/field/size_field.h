@@ -26,9 +26,10 @@ struct EdgeRatioTarget {
 struct SizeProblem {
   std::vector<EdgeLogTarget> sizes;    // user size constraints (eq. 11)
   std::vector<EdgeRatioTarget> ratios; // anisotropy (eq. 13)
-  // Without size constraints every edge weakly prefers the global targets
-  // (total weight w_z): it fixes the constants of the curl rows like the
-  // mean row of ALGORITHM.md §4 does while keeping the normal equations sparse.
+  // Every edge also weakly prefers the global targets (weight w_z times
+  // FieldOptions::size_prior_weight): it fixes the constants of the curl rows
+  // like the mean row of ALGORITHM.md §4 does, and keeps the normal
+  // equations sparse where a mean row would fill them.
   std::vector<uint8_t> prior_parity;  // per edge: target_mu applies to eta~ when 1
 };
 
