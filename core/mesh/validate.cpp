@@ -3,7 +3,9 @@
 // may be anything: non-manifold, inconsistently oriented, full of duplicates.
 // OpenMesh default-constructs a point in PropertyT::push_back (add_vertex) and
 // GCC 12 flags the copy as maybe-uninitialized after inlining.
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 
 #include "core/mesh/validate.h"
 
@@ -72,6 +74,16 @@ Eigen::Vector3d newell(const std::vector<Eigen::Vector3d>& pts, const int64_t* c
 }
 
 double min_corner_angle(const std::vector<Eigen::Vector3d>& pts, const int64_t* c, size_t n) {
+  if (n == 3) {
+    // The smallest angle is opposite the shortest edge:
+    // sin(min) = 2 * area / (product of the two longer edges), and min <= 60 deg.
+    const Eigen::Vector3d &p = pts[c[0]], &q = pts[c[1]], &r = pts[c[2]];
+    double l[3] = {(q - r).norm(), (r - p).norm(), (p - q).norm()};
+    std::sort(l, l + 3);
+    const double twice_area = (q - p).cross(r - p).norm();
+    if (!(l[1] * l[2] > 0)) return 0;
+    return std::asin(std::min(1.0, twice_area / (l[1] * l[2])));
+  }
   double m = kPi;
   for (size_t i = 0; i < n; ++i) {
     Eigen::Vector3d a = pts[c[(i + n - 1) % n]] - pts[c[i]], b = pts[c[(i + 1) % n]] - pts[c[i]];
@@ -188,7 +200,8 @@ std::vector<int> fans_per_vertex(const Faces& F, size_t nv) {
 }
 
 // Topology and the edge findings of a face set whose indices are all valid.
-Topology analyze(const std::vector<Eigen::Vector3d>& pts, const Faces& F, const RepairOptions& opt, MeshFindings* out) {
+Topology analyze(const std::vector<Eigen::Vector3d>& pts, const Faces& F, const RepairOptions& opt, MeshFindings* out,
+                 std::vector<EdgeUse>* uses_out = nullptr) {
   Topology t;
   const size_t nv = pts.size();
   t.vertices = int64_t(nv);
@@ -208,7 +221,7 @@ Topology analyze(const std::vector<Eigen::Vector3d>& pts, const Faces& F, const 
       if (comp.find(v) == v) ++t.components;
     }
 
-  const auto uses = edge_uses(F);
+  std::vector<EdgeUse> uses = edge_uses(F);
   UnionFind bloops(nv);
   std::vector<char> on_boundary(nv, 0);
   int64_t nm_edges = 0;
@@ -279,23 +292,36 @@ Topology analyze(const std::vector<Eigen::Vector3d>& pts, const Faces& F, const 
     std::nth_element(lengths.begin(), mid, lengths.end());
     s.median = *mid;
   }
+  if (uses_out) *uses_out = std::move(uses);
   return t;
 }
 
 // Per-face orientation flips that make every manifold edge run opposite ways
 // in its two faces. Returns false for a component that admits none
 // (non-orientable); bad_component receives its lowest face.
-bool orient(const Faces& F, std::vector<char>& flip, std::vector<int64_t>* bad_components, bool keep_majority) {
+bool orient(const Faces& F, std::vector<char>& flip, std::vector<int64_t>* bad_components, bool keep_majority,
+            const std::vector<EdgeUse>* given_uses = nullptr) {
   const size_t nf = F.size();
-  const auto uses = edge_uses(F);
-  // Adjacency over manifold edges: (face, other, same_direction).
-  std::vector<std::vector<std::pair<uint32_t, bool>>> adj(nf);
-  for_each_edge(uses, [&](size_t i, size_t j) {
-    if (j - i != 2 || uses[i].face == uses[i + 1].face) return;
-    const bool same = uses[i].forward == uses[i + 1].forward;
-    adj[uses[i].face].push_back({uses[i + 1].face, same});
-    adj[uses[i + 1].face].push_back({uses[i].face, same});
-  });
+  std::vector<EdgeUse> own;
+  if (!given_uses) own = edge_uses(F);
+  const std::vector<EdgeUse>& uses = given_uses ? *given_uses : own;
+  // Adjacency over manifold edges as CSR: (other face, same direction).
+  std::vector<uint32_t> start(nf + 1, 0);
+  auto each_pair = [&](auto&& fn) {
+    for_each_edge(uses, [&](size_t i, size_t j) {
+      if (j - i != 2 || uses[i].face == uses[i + 1].face) return;
+      const bool same = uses[i].forward == uses[i + 1].forward;
+      fn(uses[i].face, uses[i + 1].face, same);
+      fn(uses[i + 1].face, uses[i].face, same);
+    });
+  };
+  each_pair([&](uint32_t f, uint32_t, bool) { ++start[f + 1]; });
+  for (size_t f = 1; f <= nf; ++f) start[f] += start[f - 1];
+  std::vector<std::pair<uint32_t, bool>> adj_list(start[nf]);
+  {
+    std::vector<uint32_t> fill(start.begin(), start.end() - 1);
+    each_pair([&](uint32_t f, uint32_t g, bool same) { adj_list[fill[f]++] = {g, same}; });
+  }
   flip.assign(nf, 0);
   std::vector<char> seen(nf, 0);
   std::vector<uint32_t> stack, members;
@@ -310,7 +336,8 @@ bool orient(const Faces& F, std::vector<char>& flip, std::vector<int64_t>* bad_c
       uint32_t f = stack.back();
       stack.pop_back();
       members.push_back(f);
-      for (auto [g, same] : adj[f]) {
+      for (uint32_t a = start[f]; a < start[f + 1]; ++a) {
+        const auto [g, same] = adj_list[a];
         const char want = char(flip[f] ^ (same ? 1 : 0));
         if (!seen[g]) {
           seen[g] = 1;
@@ -461,28 +488,34 @@ Prepared run_validation(const PolygonSoup& soup, const RepairOptions& opt) {
   for (size_t v = 0; v < nv; ++v)
     if (!referenced[v]) m.unreferenced_vertices.add(int64_t(v), opt.max_listed);
 
-  // Duplicate faces: same vertex set as an earlier face.
+  // Duplicate faces: same vertex set as an earlier face. Sort by a hash of
+  // the sorted corners, then compare within runs of equal hashes.
   {
     const Faces& F = P.valid;
-    std::vector<uint32_t> order(F.size());
-    std::iota(order.begin(), order.end(), 0u);
     std::vector<int64_t> sorted(F.corners);
-    for (size_t f = 0; f < F.size(); ++f) std::sort(sorted.begin() + F.off[f], sorted.begin() + F.off[f + 1]);
-    auto cmp = [&](uint32_t a, uint32_t b) {
-      const bool lt = std::lexicographical_compare(sorted.begin() + F.off[a], sorted.begin() + F.off[a + 1],
-                                                   sorted.begin() + F.off[b], sorted.begin() + F.off[b + 1]);
-      if (lt) return true;
-      const bool gt = std::lexicographical_compare(sorted.begin() + F.off[b], sorted.begin() + F.off[b + 1],
-                                                   sorted.begin() + F.off[a], sorted.begin() + F.off[a + 1]);
-      return !gt && a < b;
+    std::vector<std::pair<uint64_t, uint32_t>> keys(F.size());
+    for (size_t f = 0; f < F.size(); ++f) {
+      std::sort(sorted.begin() + F.off[f], sorted.begin() + F.off[f + 1]);
+      uint64_t h = 1469598103934665603ULL ^ F.degree(f);
+      for (size_t k = F.off[f]; k < F.off[f + 1]; ++k) h = (h ^ uint64_t(sorted[k])) * 1099511628211ULL;
+      keys[f] = {h, uint32_t(f)};
+    }
+    std::sort(keys.begin(), keys.end());
+    auto same = [&](uint32_t a, uint32_t b) {
+      return F.degree(a) == F.degree(b) &&
+             std::equal(sorted.begin() + F.off[a], sorted.begin() + F.off[a + 1], sorted.begin() + F.off[b]);
     };
-    std::sort(order.begin(), order.end(), cmp);
     std::vector<int64_t> dups;
-    for (size_t k = 1; k < order.size(); ++k) {
-      const uint32_t a = order[k - 1], b = order[k];
-      if (std::equal(sorted.begin() + F.off[a], sorted.begin() + F.off[a + 1], sorted.begin() + F.off[b],
-                     sorted.begin() + F.off[b + 1]))
-        dups.push_back(F.origin[b]);
+    for (size_t i = 0; i < keys.size();) {
+      size_t j = i + 1;
+      while (j < keys.size() && keys[j].first == keys[i].first) ++j;
+      for (size_t k = i + 1; k < j; ++k)
+        for (size_t l = i; l < k; ++l)
+          if (same(keys[l].second, keys[k].second)) {
+            dups.push_back(F.origin[keys[k].second]);
+            break;
+          }
+      i = j;
     }
     std::sort(dups.begin(), dups.end());
     for (int64_t f : dups) m.duplicate_faces.add(f, opt.max_listed);
@@ -513,11 +546,12 @@ Prepared run_validation(const PolygonSoup& soup, const RepairOptions& opt) {
       if (P.weld[v] != int64_t(v)) m.near_duplicate_vertices.add(int64_t(v), opt.max_listed);
   }
 
-  m.input = analyze(pts, P.valid, opt, &m);
+  std::vector<EdgeUse> uses;
+  m.input = analyze(pts, P.valid, opt, &m, &uses);
   m.input.faces = int64_t(soup.polygons.size());
   std::vector<char> flip;
   std::vector<int64_t> bad;
-  orient(P.valid, flip, &bad, false);
+  orient(P.valid, flip, &bad, false, &uses);
   for (int64_t f : bad) m.non_orientable_components.add(P.valid.origin[size_t(f)], opt.max_listed);
   return P;
 }
