@@ -5,11 +5,14 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <fstream>
+#include <iterator>
 #include <numeric>
 #include <random>
 
 #include "core/msc/cut_surface.h"
 #include "core/msc/discrete_gradient.h"
+#include "core/msc/dump.h"
 #include "msc_test_util.h"
 
 namespace wq::test {
@@ -355,6 +358,34 @@ TEST(CutSurface, FeatureLineSplitsVertices) {
   // The 5 vertices on x = 0.5 are doubled.
   EXPECT_EQ(cs.n_vertices(), static_cast<int>(mesh.n_vertices()) + 5);
   EXPECT_EQ(cs.n_edges(), static_cast<int>(mesh.n_edges()) + 4);
+}
+
+}  // namespace
+}  // namespace wq::test
+
+namespace wq::test {
+namespace {
+
+TEST(QuasiDual, DumpWritesEveryFile) {
+  TriMesh mesh;
+  QuasiDualComplex q = square_complex(0.0, 1, &mesh);
+  Surface s = surface_as_is(mesh);
+  const std::string dir = testing::TempDir() + "/msc_dump";
+  dump_msc(dir, s, q);
+  auto read = [&](const char* name) {
+    std::ifstream in(dir + "/" + name, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  EXPECT_NE(read("msc_critical_points.ply").find("element vertex " + std::to_string(q.critical_points.size())),
+            std::string::npos);
+  EXPECT_NE(read("charts.ply").find("element face " + std::to_string(mesh.n_faces())), std::string::npos);
+  const std::string edges = read("quasi_dual_edges.obj");
+  size_t polylines = 0;
+  for (size_t at = edges.find("\nl "); at != std::string::npos; at = edges.find("\nl ", at + 1)) ++polylines;
+  EXPECT_EQ(polylines, q.edges.size());
+  EXPECT_NE(read("msc_separatrices.obj").find("g ascending"), std::string::npos);
+  Surface wrong = surface_as_is(make_grid(2, 2));
+  EXPECT_THROW(dump_msc(dir, wrong, q), InvalidInput);
 }
 
 }  // namespace

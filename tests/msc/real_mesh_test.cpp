@@ -1,0 +1,95 @@
+// The quasi-dual complex on the real meshes, from the real fields and wave:
+// every chart is valid or reported, never a silently broken one.
+// GCC 12 reports OpenMesh's default-constructed Vec3d property slots as
+// maybe-uninitialized; a false positive.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <string>
+
+#include "core/mesh/io.h"
+#include "core/mesh/validate.h"
+#include "msc_test_util.h"
+
+namespace wq::test {
+namespace {
+
+struct RealRun {
+  Surface surface;
+  FieldResult fields;
+  WaveResult wave;
+  QuasiDualComplex complex;
+  double msc_seconds = 0;
+  int subdivision = 1;
+};
+
+double area_of(const TriMesh& m) {
+  double a = 0;
+  for (auto fh : m.faces()) {
+    std::array<Eigen::Vector3d, 3> p;
+    int k = 0;
+    for (auto v : m.fv_range(fh)) p[k++] = to_eigen(m.point(v));
+    a += 0.5 * (p[1] - p[0]).cross(p[2] - p[0]).norm();
+  }
+  return a;
+}
+
+double median_edge(const TriMesh& m) {
+  std::vector<double> l;
+  for (auto eh : m.edges()) l.push_back(m.calc_edge_length(eh));
+  std::nth_element(l.begin(), l.begin() + l.size() / 2, l.end());
+  return l[l.size() / 2];
+}
+
+// The pipeline's sizing rule for a quad-count target (ALGORITHM.md 8a).
+RealRun run_mesh(const std::string& name, int quads) {
+  RealRun r;
+  r.surface = prepare_surface(read_mesh(std::string(WAVEQUAD_SHARED_MESHES) + "/" + name));
+  const double size = std::sqrt(area_of(r.surface.mesh) / quads);
+  r.subdivision = std::clamp(int(std::ceil(8.0 * median_edge(r.surface.mesh) / (size * 1.5) - 1e-9)), 1, 6);
+  FieldOptions fopt;
+  fopt.subdivision = r.subdivision;
+  fopt.target_mu = fopt.target_eta = r.subdivision * size;
+  StageContext& ctx = quiet_context();
+  r.fields = compute_fields(r.surface, wavequad::v1::Constraints{}, fopt, ctx);
+  r.wave = solve_wave(r.surface, r.fields, WaveOptions{}, ctx);
+  const auto t0 = std::chrono::steady_clock::now();
+  r.complex = build_quasi_dual(r.surface, r.fields, r.wave, MscOptions{}, ctx);
+  r.msc_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const QuasiDualComplex& q = r.complex;
+  std::printf("%s: %zu vertices, s=%d, min %d saddles %d max %d (cancelled %d, suspicious %d+%d), "
+              "%d cells, %zu charts, %zu invalid (%s), %d failed diagonals, msc %.3f s\n",
+              name.c_str(), r.surface.mesh.n_vertices(), r.subdivision, q.minima, q.saddles, q.maxima,
+              q.cancelled_pairs, q.suspicious_extrema, q.suspicious_saddles, q.cells, q.charts.size(),
+              q.invalid_regions.size(), q.invalid_reasons.empty() ? "-" : q.invalid_reasons[0].c_str(),
+              q.failed_diagonals, r.msc_seconds);
+  return r;
+}
+
+class RealMesh : public testing::TestWithParam<const char*> {};
+
+TEST_P(RealMesh, EveryChartValidOrReported) {
+  RealRun r = run_mesh(GetParam(), 2000);
+  const QuasiDualComplex& q = r.complex;
+  expect_consistent(r.surface.mesh, q);
+  EXPECT_GT(q.charts.size(), 0u);
+  // Discrete Morse relation on the cut surface's double is implied by the
+  // gradient; here: the charts cover most of the surface.
+  size_t covered = 0;
+  for (const Chart& c : q.charts) covered += c.faces.size();
+  EXPECT_GT(double(covered), 0.5 * double(r.surface.mesh.n_faces()));
+}
+
+// fandisk and eight run in bench_msc: their fields and wave stages are too
+// slow for this label today.
+INSTANTIATE_TEST_SUITE_P(Shared, RealMesh, testing::Values("torus.obj"),
+                         [](const testing::TestParamInfo<const char*>& info) {
+                           std::string n = info.param;
+                           return n.substr(0, n.find('.'));
+                         });
+
+}  // namespace
+}  // namespace wq::test
