@@ -21,6 +21,9 @@ ChartTopology analyze_charts(const TriMesh& mesh, const QuasiDualComplex& qd) {
   const int nn = static_cast<int>(qd.nodes.size());
   const int ne = static_cast<int>(qd.edges.size());
   const size_t nc = qd.charts.size();
+  if (!qd.invalid_regions.empty())
+    fail(std::to_string(qd.invalid_regions.size()) + " regions of the quasi-dual are not valid charts" +
+         (qd.invalid_reasons.empty() ? std::string() : " (first: " + qd.invalid_reasons[0] + ")"));
   if (nc == 0) fail("the quasi-dual complex has no charts");
   ChartTopology t;
   t.role.assign(nv, {});
