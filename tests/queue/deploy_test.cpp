@@ -35,7 +35,7 @@ TEST(Deploy, ImageManifestsAndComposeAgreeWithTheBuild) {
     if (!std::filesystem::exists(b)) GTEST_SKIP() << "build " << b << " first";
   wq::server::RedisQueueOptions defaults;
   int status = 0;
-  std::string out = run("python3 " + kRepo + "/tests/queue/check_deploy.py --repo " + kRepo + " --server " +
+  std::string out = run("/usr/bin/python3 " + kRepo + "/tests/queue/check_deploy.py --repo " + kRepo + " --server " +
                             kServer + " --client " + kClient + " --stream " + defaults.key_prefix +
                             ":queue --group " + defaults.group,
                         &status);
