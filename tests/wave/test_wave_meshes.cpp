@@ -1,0 +1,127 @@
+// The wave on real meshes with real fields (read_mesh, prepare_surface,
+// compute_fields): hard constraints exact on fandisk's features and corners,
+// energy monotone, gauge invariance, and the direct method's eq. 19 residual
+// against the indirect method's (ZHLB §7's claim) on fandisk and a bunny.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // OpenMesh VectorT, see test_wave_flat.cpp
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <string>
+
+#include "core/field/fields.h"
+#include "core/mesh/io.h"
+#include "core/mesh/validate.h"
+#include "core/wave/wave.h"
+#include "wave/flat_fields.h"
+#pragma GCC diagnostic pop
+
+namespace wq {
+namespace {
+
+struct MeshCase {
+  Surface surface;
+  FieldResult fields;
+};
+
+// Fields at a chart size of 0.1 (unit frame) on the input mesh itself (no
+// refinement): enough charts to be a real test, and quick.
+const MeshCase& mesh_case(const std::string& file) {
+  static std::map<std::string, std::unique_ptr<MeshCase>> cache;
+  auto& slot = cache[file];
+  if (!slot) {
+    slot = std::make_unique<MeshCase>();
+    slot->surface = prepare_surface(read_mesh(std::string(WAVEQUAD_SHARED_MESHES) + "/" + file));
+    FieldOptions fopt;
+    fopt.target_mu = fopt.target_eta = 0.1;
+    fopt.refine = false;
+    StageContext ctx;
+    slot->fields = compute_fields(slot->surface, wavequad::v1::Constraints{}, fopt, ctx);
+  }
+  return *slot;
+}
+
+void expect_monotone(const WaveResult& r) {
+  ASSERT_FALSE(r.energy_history.empty());
+  for (size_t k = 1; k < r.energy_history.size(); ++k)
+    EXPECT_LT(r.energy_history[k], r.energy_history[k - 1]) << "accepted step " << k;
+}
+
+TEST(WaveMeshes, FandiskConstraintsHoldExactlyAndEnergyDecreases) {
+  const MeshCase& c = mesh_case("fandisk.off");
+  const WaveProblem p = make_wave_problem(c.surface.mesh, c.fields);
+  StageContext ctx;
+  const WaveResult r = solve_wave(p, WaveOptions{}, ctx);
+  int features = 0, corners = 0;
+  for (int v = 0; v < p.num_vertices; ++v) {
+    if (p.kind[v] == WaveVertexKind::Free) continue;
+    EXPECT_EQ(r.f[v][3], 0.0) << "feature vertex " << v;
+    if (p.kind[v] == WaveVertexKind::Corner) {
+      ++corners;
+      EXPECT_EQ(r.f[v][1], 0.0) << "corner " << v;
+      EXPECT_EQ(r.f[v][2], 0.0) << "corner " << v;
+    } else {
+      ++features;
+    }
+  }
+  EXPECT_GT(features, 100);
+  EXPECT_GT(corners, 4);
+  expect_monotone(r);
+  EXPECT_GT(r.accepted_steps, 0);
+  EXPECT_LT(r.energy(), r.init_energy);
+  // ALGORITHM.md §5 post-conditions.
+  int unit = 0;
+  double max_cc = 0;
+  for (const auto& f : r.f) {
+    unit += std::abs(f.norm() - 1.0) <= 0.1;
+    max_cc = std::max(max_cc, std::abs(f[0]));
+  }
+  std::printf("fandisk: %d vertices, %d features, %d corners; %d inverse + %d LM iterations (%s); "
+              "E init %.4g -> %.4g (edge %.4g norm %.4g rank %.4g); |f| within 10%% of 1: %.2f%%\n",
+              p.num_vertices, features, corners, r.init_iterations, r.iterations,
+              r.stop_reason.c_str(), r.init_energy, r.energy(), r.edge_energy, r.norm_energy,
+              r.rank_energy, 100.0 * unit / p.num_vertices);
+  EXPECT_GT(unit, 0.99 * p.num_vertices);
+  EXPECT_LT(max_cc, 1.05);
+}
+
+TEST(WaveMeshes, FandiskGaugeInvariance) {
+  const MeshCase& c = mesh_case("fandisk.off");
+  StageContext ctx;
+  const WaveResult base = solve_wave(make_wave_problem(c.surface.mesh, c.fields), WaveOptions{}, ctx);
+  FieldResult changed = c.fields;
+  test::randomize_gauge(c.surface.mesh, changed, 11);
+  const WaveResult r = solve_wave(make_wave_problem(c.surface.mesh, changed), WaveOptions{}, ctx);
+  double diff = 0;
+  for (size_t v = 0; v < r.f.size(); ++v) diff = std::max(diff, std::abs(r.f[v][0] - base.f[v][0]));
+  std::printf("fandisk gauge change: max |cc difference| = %.3g\n", diff);
+  EXPECT_LT(diff, 1e-9);
+}
+
+void compare_methods(const std::string& file) {
+  const MeshCase& c = mesh_case(file);
+  const WaveProblem p = make_wave_problem(c.surface.mesh, c.fields);
+  StageContext ctx;
+  const WaveResult direct = solve_wave(p, WaveOptions{}, ctx);
+  WaveOptions io;
+  io.method = WaveMethod::Indirect;
+  const WaveResult indirect = solve_wave(p, io, ctx);
+  expect_monotone(indirect);
+  std::printf("%s (%d vertices) eq. 19: direct %.5g (edge %.4g norm %.4g rank %.4g, %d it), "
+              "indirect %.5g (edge %.4g norm %.4g rank %.4g, %d it)\n",
+              file.c_str(), p.num_vertices, direct.energy(), direct.edge_energy, direct.norm_energy,
+              direct.rank_energy, direct.iterations, indirect.energy(), indirect.edge_energy,
+              indirect.norm_energy, indirect.rank_energy, indirect.iterations);
+  EXPECT_LE(direct.energy(), indirect.energy());
+}
+
+TEST(WaveMeshes, DirectResidualNoLargerThanIndirectOnFandisk) { compare_methods("fandisk.off"); }
+TEST(WaveMeshes, DirectResidualNoLargerThanIndirectOnBunny) {
+  compare_methods("bunny_decimated_libigl.off");
+}
+
+}  // namespace
+}  // namespace wq
