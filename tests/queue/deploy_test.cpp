@@ -6,6 +6,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 
 #include "queue/process.h"
 #include "server/redis_client.h"
@@ -45,10 +46,26 @@ TEST(Deploy, ImageManifestsAndComposeAgreeWithTheBuild) {
 
 TEST(Deploy, RedisServerAcceptsTheShippedConfigWithAofOn) {
   std::string dir = wq::testing::make_temp_dir("wq-redisconf-");
+  // The shipped file names the container's volume (`dir /data`), which Redis
+  // must be able to enter while it reads the file; point that one line at a
+  // temp dir and keep every other line as shipped.
+  std::ifstream shipped(kRepo + "/deploy/redis.conf");
+  ASSERT_TRUE(shipped) << "deploy/redis.conf";
+  std::ofstream conf(dir + "/redis.conf");
+  int dir_lines = 0;
+  for (std::string line; std::getline(shipped, line);) {
+    if (line.rfind("dir ", 0) == 0) {
+      line = "dir " + dir;
+      ++dir_lines;
+    }
+    conf << line << "\n";
+  }
+  conf.close();
+  ASSERT_EQ(dir_lines, 1) << "deploy/redis.conf should set dir exactly once";
   int port = wq::testing::free_loopback_port();
   wq::testing::ChildProcess redis("/usr/bin/redis-server",
-                                  {kRepo + "/deploy/redis.conf", "--port", std::to_string(port), "--bind",
-                                   "127.0.0.1", "--dir", dir, "--daemonize", "no"},
+                                  {dir + "/redis.conf", "--port", std::to_string(port), "--bind", "127.0.0.1",
+                                   "--daemonize", "no"},
                                   dir + "/log");
   wq::server::RedisClient c(wq::server::RedisEndpoint{"127.0.0.1", port, 0},
                             wq::server::RedisClientOptions{200ms, 1000ms});
