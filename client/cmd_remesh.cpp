@@ -11,6 +11,8 @@
 #include <sstream>
 
 #include <google/protobuf/util/json_util.h>
+#include <spdlog/sinks/stdout_sinks.h>
+#include <spdlog/spdlog.h>
 
 #include "client/cli.h"
 #include "client/remesh_flags.h"
@@ -118,8 +120,19 @@ int run_remesh(int argc, char** argv) {
   args.option("dump", "", "directory to write the fields, the wave and the complex to, for inspection");
   args.option("report", "", "write the report as JSON (protobuf JSON mapping) to this file");
   args.flag("quiet", "no progress on stderr");
+  args.option("log-level", "off", "solver log on stderr: off | warn | info | debug");
   if (!args.parse(argc, argv)) return kOk;
   if (args.get("o").empty()) throw UsageError("remesh: -o OUT is required");
+  const std::string level_name = args.get("log-level");
+  const auto level = spdlog::level::from_str(level_name);
+  if (level == spdlog::level::off && level_name != "off")
+    throw UsageError("remesh: --log-level must be off, warn, info or debug, not '" + level_name + "'");
+  std::shared_ptr<spdlog::logger> logger;
+  if (level != spdlog::level::off) {
+    logger = std::make_shared<spdlog::logger>("wavequad", std::make_shared<spdlog::sinks::stderr_sink_mt>());
+    logger->set_level(level);
+    logger->set_pattern("[%H:%M:%S.%e] %v");
+  }
 
   const std::string in = args.pos(0), out_path = args.get("o");
   if (!std::filesystem::exists(in)) {
@@ -130,7 +143,7 @@ int run_remesh(int argc, char** argv) {
   PolygonSoup soup = read_mesh(in, spec.read);
 
   ProgressPrinter printer(args.has("quiet"));
-  StageContext ctx([&](const Progress& p) { printer(p); }, nullptr, nullptr);
+  StageContext ctx([&](const Progress& p) { printer(p); }, nullptr, logger);
   PipelineArtifacts art;
   RemeshOutput result;
   try {

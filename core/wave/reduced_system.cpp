@@ -282,6 +282,7 @@ LmOutcome ReducedWaveSystem::minimize(std::vector<Vector4d>& f, const WaveOption
       out.energy.push_back(e);
       ++out.accepted;
       lambda = std::max(lambda / options.damping_decrease, 1e-15);
+      ctx.log().debug("wave: iteration {} E = {:.6e} lambda = {:.1e} step = {:.2e}", it + 1, e, lambda, step);
       ctx.progress(progress_from + (progress_to - progress_from) *
                                        std::min(1.0, (it + 1.0) / options.max_iterations),
                    "iteration " + std::to_string(it + 1) + " E=" + std::to_string(e));
