@@ -18,8 +18,11 @@ RUN cmake -S /src -B /build -G Ninja -DCMAKE_BUILD_TYPE=Release \
 
 FROM debian:bookworm-slim AS runtime
 ARG RUNTIME_PACKAGES="libabsl20220623 libcholmod3 libdraco7 libfmt9 libgrpc++1.51 libgrpc29 libhiredis0.14 libopenmesh1 libpng16-16 libprotobuf32 libspdlog1.10"
+# OpenBLAS is loaded through libblas.so.3 (Debian's alternatives), not
+# linked directly; CHOLMOD's supernodal factorization runs on it.
+ARG BLAS_PACKAGES="libopenblas0-pthread"
 RUN apt-get update \
- && apt-get install -y --no-install-recommends ${RUNTIME_PACKAGES} \
+ && apt-get install -y --no-install-recommends ${RUNTIME_PACKAGES} ${BLAS_PACKAGES} \
  && rm -rf /var/lib/apt/lists/* \
  && groupadd --system --gid 10001 wavequad \
  && useradd --system --uid 10001 --gid wavequad --no-create-home --shell /usr/sbin/nologin wavequad

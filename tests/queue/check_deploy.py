@@ -122,6 +122,10 @@ def check_dockerfile(repo, binaries, build_packages):
         problem('Dockerfile: no ARG RUNTIME_PACKAGES="..." in the runtime stage')
         return
     runtime_packages = set(m.group(1).split())
+    blas = re.search(r'^ARG BLAS_PACKAGES="([^"]*)"', runtime, re.M)
+    blas_packages = set(blas.group(1).split()) if blas else set()
+    for p in sorted(blas_packages - set(build_packages)):
+        problem('Dockerfile BLAS_PACKAGES has %s, which install-deps.sh does not install' % p)
     for b in binaries:
         if os.path.basename(b) not in runtime:
             problem('Dockerfile: the runtime stage does not copy %s' % os.path.basename(b))
@@ -138,7 +142,7 @@ def check_dockerfile(repo, binaries, build_packages):
         problem('Dockerfile RUNTIME_PACKAGES lacks %s (a library the binaries link directly)' % p)
     for p in sorted(runtime_packages - wanted):
         problem('Dockerfile RUNTIME_PACKAGES has %s, which no binary links directly' % p)
-    closure = depends_closure(runtime_packages | base)
+    closure = depends_closure(runtime_packages | blas_packages | base)
     for p in sorted(every - closure):
         problem('%s is linked (indirectly) but not pulled in by RUNTIME_PACKAGES' % p)
     # The runtime libraries are the ones the build stage's -dev packages
