@@ -12,6 +12,7 @@
 #include "core/msc/quasi_dual.h"
 #include "core/param/chart_param.h"
 #include "core/quad/extract.h"
+#include "core/report/fill_report.h"
 #include "core/wave/wave.h"
 
 namespace wq {
@@ -192,7 +193,9 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
     }
     {
       StageTimer t(ctx, report, "msc");
+      const NodeStarResult stars = split_node_stars(surface, art.fields, art.wave, popt.node_stars, ctx);
       art.complex = build_quasi_dual(surface, art.fields, art.wave, popt.msc, ctx);
+      t.figure("split_node_faces", stars.split_faces);
       int minima = 0, maxima = 0, saddles = 0;
       for (auto& c : art.complex.critical_points) {
         if (c.kind == CriticalKind::Minimum) ++minima;
@@ -285,6 +288,39 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
     t.figure("quads", art.quads.mesh.n_faces());
     t.figure("vertices", art.quads.mesh.n_vertices());
     t.figure("subdivision", s);
+    t.done();
+  }
+  // 7. report: the quality figures of the output against the input and the
+  // stage results, so every caller (CLI, service) gets the same report.
+  {
+    StageTimer t(ctx, report, "report");
+    QuadOptions qopt = popt.quads;
+    qopt.subdivision = s;
+    ReportInputs in;
+    in.findings = &art.findings;
+    in.surface = &surface;
+    in.fields = &art.fields;
+    in.wave = &art.wave;
+    in.complex = &art.complex;
+    in.param = &art.param;
+    in.quads = &art.quads;
+    in.constraints = &constraints;
+    in.options = &options;
+    in.field_options = &fopt;
+    in.wave_options = &popt.wave;
+    in.msc_options = &popt.msc;
+    in.param_options = &popt.param;
+    in.quad_options = &qopt;
+    in.quad_size_x = art.sizing.quad_x;
+    in.quad_size_y = art.sizing.quad_y;
+    in.sizing_rule = art.sizing.rule;
+    in.subdivision_rule = art.sizing.subdivision_rule;
+    in.chart_repair_rounds = repair_rounds;
+    fill_report(in, report, ctx);
+    t.figure("singularities", report.singularities().count());
+    t.figure("mean_abs_deviation_from_90", report.quads().mean_abs_deviation_from_90());
+    t.figure("fit_error_median", report.fit_error().error().median());
+    t.figure("hausdorff_relative", report.distances().hausdorff_relative());
     t.done();
   }
   out.mesh = art.quads.mesh;

@@ -10,6 +10,7 @@
 #include "core/mesh/soup.h"
 #include "core/mesh/surface.h"
 #include "core/mesh/validate.h"
+#include "core/msc/node_stars.h"
 #include "core/msc/quasi_dual.h"
 #include "core/param/chart_param.h"
 #include "core/quad/extract.h"
@@ -58,6 +59,7 @@ struct PipelineOptions {
   SizingOptions sizing;
   FieldOptions fields;
   WaveOptions wave;
+  NodeStarOptions node_stars;
   MscOptions msc;
   ParamOptions param;
   QuadOptions quads;

@@ -629,21 +629,177 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
   }
   if (out.failed_diagonals > 0) ctx.log().warn("msc: {} cells have no routable diagonal", out.failed_diagonals);
 
-  // 6. Charts.
+  // 6. Charts: the face components between diagonals and cuts.
   ctx.progress(0.85, "charts");
-  std::vector<int> fparent(nf);
-  std::iota(fparent.begin(), fparent.end(), 0);
-  for (int e = 0; e < ne; ++e)
-    if (!s.edge_on_boundary(e) && diag_of_edge[e] < 0) unite(fparent, s.edge_faces[e][0], s.edge_faces[e][1]);
-  std::vector<std::vector<int>> components;
-  {
+  auto face_components = [&] {
+    std::vector<int> fparent(nf);
+    std::iota(fparent.begin(), fparent.end(), 0);
+    for (int e = 0; e < ne; ++e)
+      if (!s.edge_on_boundary(e) && diag_of_edge[e] < 0) unite(fparent, s.edge_faces[e][0], s.edge_faces[e][1]);
+    std::vector<std::vector<int>> comps;
     std::vector<int> comp_of(nf, -1);
     for (int f = 0; f < nf; ++f) {
       const int r = find_root(fparent, f);
-      if (comp_of[r] < 0) comp_of[r] = static_cast<int>(components.size()), components.emplace_back();
-      components[comp_of[r]].push_back(f);
+      if (comp_of[r] < 0) comp_of[r] = static_cast<int>(comps.size()), comps.emplace_back();
+      comps[comp_of[r]].push_back(f);
+    }
+    return comps;
+  };
+
+  // The outline of a region: a disk with one boundary loop (border
+  // halfedges in order) and the positions of the nodes on it, or the reason
+  // it is not one.
+  struct Halfedge {
+    int from, to, edge;
+  };
+  struct RegionShape {
+    std::string reason;  // empty: a disk with one simple boundary loop
+    std::vector<Halfedge> loop;
+    std::vector<int> corner_pos;  // indices into loop of the halfedges leaving a node
+  };
+  std::vector<int> seen_vertex(ns, -1), seen_edge(ne, -1);
+  std::vector<int> out_half(ns, -1);
+  int next_tag = 0;
+  auto region_shape = [&](const std::vector<int>& faces) {
+    RegionShape shape;
+    const int tag = next_tag++;
+    int nvc = 0, nec = 0;
+    std::vector<Halfedge> border;
+    for (int f : faces)
+      for (int k = 0; k < 3; ++k) {
+        const int v = s.face_vertices[f][k], e = s.face_edges[f][k];
+        if (seen_vertex[v] != tag) seen_vertex[v] = tag, ++nvc;
+        if (seen_edge[e] != tag) seen_edge[e] = tag, ++nec;
+        if (s.edge_on_boundary(e) || diag_of_edge[e] >= 0)
+          border.push_back({v, s.face_vertices[f][(k + 1) % 3], e});
+      }
+    const int euler = nvc - nec + static_cast<int>(faces.size());
+    if (euler != 1) {
+      shape.reason = "not a disk (Euler characteristic " + std::to_string(euler) + ")";
+      return shape;
+    }
+    if (border.empty()) {
+      shape.reason = "a closed surface without chart sides";
+      return shape;
+    }
+    for (size_t i = 0; i < border.size(); ++i) {
+      if (out_half[border[i].from] >= 0) {
+        shape.reason = "boundary pinched at vertex " + std::to_string(s.mesh_vertex[border[i].from]);
+        break;
+      }
+      out_half[border[i].from] = static_cast<int>(i);
+    }
+    if (shape.reason.empty()) {
+      size_t i = 0, steps = 0;
+      do {
+        shape.loop.push_back(border[i]);
+        const int next = out_half[border[i].to];
+        i = next < 0 ? border.size() : static_cast<size_t>(next);
+      } while (i < border.size() && i != 0 && ++steps <= border.size());
+      if (i != 0 || shape.loop.size() != border.size()) shape.reason = "more than one boundary loop";
+    }
+    for (const Halfedge& h : border) out_half[h.from] = -1;
+    if (!shape.reason.empty()) {
+      shape.loop.clear();
+      return shape;
+    }
+    for (size_t i = 0; i < shape.loop.size(); ++i)
+      if (is_node[shape.loop[i].from]) shape.corner_pos.push_back(static_cast<int>(i));
+    return shape;
+  };
+
+  // 6a. A multi-saddle of multiplicity m - 1 (ALGORITHM.md §6.5), and two
+  // charts whose shared diagonal could not be routed, leave a disk with 2m
+  // alternating max/min corners. Split it by interior max-min diagonals,
+  // one quad at a time, the shortest first.
+  {
+    std::vector<int> face_region(nf, -1);
+    std::vector<double> d(ns, std::numeric_limits<double>::infinity());
+    std::vector<int> via(ns, -1);
+    std::vector<int> reached;
+    // Shortest path from a to b through the region's interior; empty if none.
+    auto route = [&](int a, int b, int region) {
+      std::priority_queue<QItem, std::vector<QItem>, std::greater<QItem>> pq;
+      d[a] = 0;
+      reached.push_back(a);
+      pq.push({0.0, a});
+      bool found = false;
+      while (!pq.empty()) {
+        const auto [dv, v] = pq.top();
+        pq.pop();
+        if (dv > d[v]) continue;
+        if (v == b) {
+          found = true;
+          break;
+        }
+        for (int i = s.vertex_edge_offset[v]; i < s.vertex_edge_offset[v + 1]; ++i) {
+          const int e = s.vertex_edges[i];
+          if (s.edge_on_boundary(e) || diag_of_edge[e] >= 0) continue;
+          if (face_region[s.edge_faces[e][0]] != region || face_region[s.edge_faces[e][1]] != region) continue;
+          const int w = s.other_vertex(e, v);
+          if (w != b && (vertex_used[w] || is_node[w] || s.on_boundary[w])) continue;
+          const double nd = dv + edge_length[e];
+          if (nd < d[w]) {
+            if (std::isinf(d[w])) reached.push_back(w);
+            d[w] = nd;
+            via[w] = e;
+            pq.push({nd, w});
+          }
+        }
+      }
+      std::pair<double, std::vector<int>> result{std::numeric_limits<double>::infinity(), {}};
+      if (found) {
+        result.first = d[b];
+        for (int v = b; v != a; v = s.other_vertex(via[v], v)) result.second.push_back(v);
+        result.second.push_back(a);
+        std::reverse(result.second.begin(), result.second.end());
+      }
+      for (int v : reached) d[v] = std::numeric_limits<double>::infinity(), via[v] = -1;
+      reached.clear();
+      return result;
+    };
+    for (int pass = 0; pass < options.max_split_passes; ++pass) {
+      ctx.check_cancelled();
+      const std::vector<std::vector<int>> comps = face_components();
+      int added = 0;
+      for (size_t ci = 0; ci < comps.size(); ++ci) {
+        const RegionShape shape = region_shape(comps[ci]);
+        const int n = static_cast<int>(shape.corner_pos.size());
+        if (!shape.reason.empty() || n < 6 || n % 2 != 0) continue;
+        for (int f : comps[ci]) face_region[f] = static_cast<int>(ci);
+        std::pair<double, std::vector<int>> best{std::numeric_limits<double>::infinity(), {}};
+        for (int i = 0; i < (n == 6 ? 3 : n); ++i) {
+          const int a = shape.loop[shape.corner_pos[i]].from;
+          const int b = shape.loop[shape.corner_pos[(i + 3) % n]].from;
+          if (s.mesh_vertex[a] == s.mesh_vertex[b]) continue;
+          auto candidate = route(a, b, static_cast<int>(ci));
+          if (candidate.first < best.first) best = std::move(candidate);
+        }
+        if (best.second.empty())
+          ctx.log().debug("msc: a region of {} faces with {} corners has no interior max-min path",
+                          comps[ci].size(), n);
+        for (int f : comps[ci]) face_region[f] = -1;
+        if (best.second.empty()) continue;
+        std::vector<int>& path = best.second;
+        const int first = s.mesh_vertex[path.front()];
+        if (mesh_kind[first] > 0 || (mesh_kind[first] == 0 && fx.node[first] > 0))
+          std::reverse(path.begin(), path.end());  // diagonals run min -> max
+        const int id = static_cast<int>(diagonals.size());
+        for (size_t i = 0; i + 1 < path.size(); ++i) {
+          const int v = path[i], w = path[i + 1];
+          for (int k = s.vertex_edge_offset[v]; k < s.vertex_edge_offset[v + 1]; ++k)
+            if (s.other_vertex(s.vertex_edges[k], v) == w) diag_of_edge[s.vertex_edges[k]] = id;
+          if (i > 0) vertex_used[v] = 1;
+        }
+        diagonals.push_back(std::move(path));
+        ++added;
+      }
+      out.split_diagonals += added;
+      if (added == 0) break;
     }
   }
+
+  const std::vector<std::vector<int>> components = face_components();
   std::vector<int> node_of_mesh_vertex(nv, -1);
   auto node_id = [&](int cut_vertex) {
     const int mv = s.mesh_vertex[cut_vertex];
@@ -694,61 +850,21 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
     return id;
   };
 
-  struct Halfedge {
-    int from, to, edge;
-  };
-  std::vector<int> seen_vertex(ns, -1), seen_edge(ne, -1);
-  std::vector<int> out_half(ns, -1);
   for (size_t ci = 0; ci < components.size(); ++ci) {
     if ((ci & 0xff) == 0) ctx.check_cancelled();
     const std::vector<int>& faces = components[ci];
-    const int tag = static_cast<int>(ci);
-    std::string reason;
-    int nvc = 0, nec = 0;
-    std::vector<Halfedge> border;
-    for (int f : faces)
-      for (int k = 0; k < 3; ++k) {
-        const int v = s.face_vertices[f][k], e = s.face_edges[f][k];
-        if (seen_vertex[v] != tag) seen_vertex[v] = tag, ++nvc;
-        if (seen_edge[e] != tag) seen_edge[e] = tag, ++nec;
-        if (s.edge_on_boundary(e) || diag_of_edge[e] >= 0)
-          border.push_back({v, s.face_vertices[f][(k + 1) % 3], e});
-      }
-    const int euler = nvc - nec + static_cast<int>(faces.size());
-    if (euler != 1) reason = "not a disk (Euler characteristic " + std::to_string(euler) + ")";
-    // One simple boundary loop.
-    std::vector<int> loop;  // indices into border, in order
-    if (reason.empty()) {
-      for (size_t i = 0; i < border.size(); ++i) {
-        if (out_half[border[i].from] >= 0) {
-          reason = "boundary pinched at vertex " + std::to_string(s.mesh_vertex[border[i].from]);
-          break;
-        }
-        out_half[border[i].from] = static_cast<int>(i);
-      }
-      if (reason.empty() && !border.empty()) {
-        int i = 0;
-        do {
-          loop.push_back(i);
-          i = out_half[border[i].to];
-        } while (i >= 0 && i != 0 && loop.size() <= border.size());
-        if (i != 0 || loop.size() != border.size()) reason = "more than one boundary loop";
-      }
-      if (border.empty()) reason = "a closed surface without chart sides";
-      for (const Halfedge& h : border) out_half[h.from] = -1;
-    }
-    std::vector<int> corner_pos;
-    if (reason.empty()) {
-      for (size_t i = 0; i < loop.size(); ++i)
-        if (is_node[border[loop[i]].from]) corner_pos.push_back(static_cast<int>(i));
-      if (corner_pos.size() != 4) reason = std::to_string(corner_pos.size()) + " corners instead of 4";
-    }
+    const RegionShape shape = region_shape(faces);
+    std::string reason = shape.reason;
+    const std::vector<Halfedge>& border = shape.loop;
+    const std::vector<int>& corner_pos = shape.corner_pos;
+    if (reason.empty() && corner_pos.size() != 4)
+      reason = std::to_string(corner_pos.size()) + " corners instead of 4";
     Chart chart;
     std::array<int, 4> corner_cut{};
     if (reason.empty()) {
       std::array<int, 4> mesh_corner{};
       for (int k = 0; k < 4; ++k) {
-        corner_cut[k] = border[loop[corner_pos[k]]].from;
+        corner_cut[k] = border[corner_pos[k]].from;
         mesh_corner[k] = s.mesh_vertex[corner_cut[k]];
       }
       for (int a = 0; a < 4 && reason.empty(); ++a)
@@ -757,15 +873,15 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
     }
     std::array<std::pair<bool, int>, 4> side_source{};  // (diagonal?, diagonal or segment id)
     if (reason.empty()) {
-      const int n = static_cast<int>(loop.size());
+      const int n = static_cast<int>(border.size());
       for (int k = 0; k < 4 && reason.empty(); ++k) {
         const int p0 = corner_pos[k], p1 = k + 1 < 4 ? corner_pos[k + 1] : corner_pos[0] + n;
-        const int e0 = border[loop[p0 % n]].edge;
+        const int e0 = border[p0 % n].edge;
         const bool diag = diag_of_edge[e0] >= 0;
         const int id = diag ? diag_of_edge[e0] : seg_of_edge[e0];
         bool whole = true;
         for (int p = p0; p < p1; ++p) {
-          const int e = border[loop[p % n]].edge;
+          const int e = border[p % n].edge;
           if ((diag_of_edge[e] >= 0) != diag || (diag ? diag_of_edge[e] : seg_of_edge[e]) != id) whole = false;
         }
         const size_t expected = diag ? diagonals[id].size() - 1 : segments[id].edges.size();

@@ -44,6 +44,10 @@ struct MscOptions {
   // Cancel spurious pairs at most this many times per input vertex (a guard
   // against pathological inputs; never reached on a sane wave).
   double max_cancellations_per_vertex = 1.0;
+  // Rounds of splitting regions with 2m > 4 alternating corners by interior
+  // diagonals (multi-saddles, unroutable diagonals); each round cuts one quad
+  // off every such region.
+  int max_split_passes = 8;
 };
 
 enum class CriticalKind { Minimum, Saddle, Maximum };
@@ -120,6 +124,7 @@ struct QuasiDualComplex {
   int suspicious_saddles = 0;     // |F| > sanity_threshold
   int cells = 0;                  // MS cells
   int failed_diagonals = 0;       // cells whose diagonal could not be routed
+  int split_diagonals = 0;        // diagonals added to split 2m-gons into quads
   std::vector<Separatrix> separatrices;
 };
 
