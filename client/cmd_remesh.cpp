@@ -21,6 +21,9 @@
 #include "core/mesh/io.h"
 #include "core/msc/dump.h"
 #include "core/pipeline.h"
+#include "core/report/html.h"
+#include "core/report/pictures.h"
+#include "core/report/png.h"
 #include "core/wave/dump.h"
 
 namespace wq::cli {
@@ -118,7 +121,12 @@ int run_remesh(int argc, char** argv) {
   args.option("o", "", "output quad mesh (.obj, .ply, .off, .drc); required");
   add_remesh_flags(args);
   args.option("dump", "", "directory to write the fields, the wave and the complex to, for inspection");
-  args.option("report", "", "write the report as JSON (protobuf JSON mapping) to this file");
+  args.option("report", "", "write the report (stage timings and counts, singularities, quad angles,\n"
+              "      fit error, distances) as JSON (protobuf JSON mapping) to this file");
+  args.option("picture", "", "write a PNG of the quad mesh to this file: shaded, edges drawn, singularities\n"
+              "      of valence 3 blue, 5 red, others black (other views: wavequad render)");
+  args.option("html", "", "write one self-contained HTML page with the pictures, the histograms (SVG)\n"
+              "      and the report's figures to this file");
   args.flag("quiet", "no progress on stderr");
   args.option("log-level", "off", "solver log on stderr: off | warn | info | debug");
   if (!args.parse(argc, argv)) return kOk;
@@ -138,6 +146,17 @@ int run_remesh(int argc, char** argv) {
   if (!std::filesystem::exists(in)) {
     std::cerr << "wavequad: cannot open input '" << in << "': no such file\n";
     return kNoInput;
+  }
+  // An output whose directory is missing fails now, not after a remesh of minutes.
+  for (const char* flag : {"o", "report", "picture", "html"}) {
+    const std::filesystem::path out = args.get(flag);
+    if (out.empty() || out.parent_path().empty()) continue;
+    if (!std::filesystem::is_directory(out.parent_path())) {
+      const std::string dash = std::string(flag).size() == 1 ? "-" : "--";
+      std::cerr << "wavequad: cannot write '" << out.string() << "' (" << dash << flag << "): no directory '"
+                << out.parent_path().string() << "'\n";
+      return kCantCreate;
+    }
   }
   RemeshRequestSpec spec = remesh_spec_from_flags(args);
   PolygonSoup soup = read_mesh(in, spec.read);
@@ -162,15 +181,44 @@ int run_remesh(int argc, char** argv) {
     return kCantCreate;
   }
   if (!args.get("report").empty()) {
+    // The same JSON as `submit --report` (client/remote.cpp): camelCase names, zeros printed.
     std::string json;
     google::protobuf::util::JsonPrintOptions jopt;
     jopt.add_whitespace = true;
     jopt.always_print_primitive_fields = true;
-    (void)google::protobuf::util::MessageToJsonString(result.report, &json, jopt);
+    const auto status = google::protobuf::util::MessageToJsonString(result.report, &json, jopt);
+    if (!status.ok()) {
+      std::cerr << "wavequad: cannot write the report as JSON: " << status.message() << "\n";
+      return kSoftware;
+    }
     std::ofstream f(args.get("report"));
-    if (!f || !(f << json)) {
+    if (!f || !(f << json << "\n")) {
       std::cerr << "wavequad: cannot write report '" << args.get("report") << "'\n";
       return kCantCreate;
+    }
+  }
+  const std::string picture_path = args.get("picture"), html_path = args.get("html");
+  if (!picture_path.empty() || !html_path.empty()) {
+    // Rendered once: the page's first picture is the quad mesh that --picture writes.
+    std::vector<HtmlPicture> pictures;
+    if (!html_path.empty())
+      pictures = remesh_pictures(result.mesh, &art.surface, &art.wave, &art.complex);
+    else
+      pictures.push_back({"", encode_png(render_quad_mesh(result.mesh))});
+    if (!picture_path.empty()) {
+      std::ofstream f(picture_path, std::ios::binary);
+      if (!f || !f.write(pictures.front().png.data(), std::streamsize(pictures.front().png.size()))) {
+        std::cerr << "wavequad: cannot write picture '" << picture_path << "'\n";
+        return kCantCreate;
+      }
+    }
+    if (!html_path.empty()) {
+      try {
+        write_report_html(html_path, result.report, pictures);
+      } catch (const InvalidInput& e) {
+        std::cerr << "wavequad: cannot write '" << html_path << "': " << e.what() << "\n";
+        return kCantCreate;
+      }
     }
   }
   if (!args.has("quiet")) print_stage_table(std::cerr, result.report, art);

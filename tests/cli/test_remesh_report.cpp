@@ -1,0 +1,122 @@
+// `wavequad remesh ... --report r.json --picture p.png --html h.html` as a
+// user runs it on the flat square (0.2 x 0.125, s = 1): the three files, the
+// report stage's figures in the JSON agreeing with the mesh written, a PNG
+// that decodes and is not blank, a self-contained page.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <google/protobuf/util/json_util.h>
+
+#include "core/mesh/io.h"
+#include "core/report/png.h"
+#include "wavequad/v1/report.pb.h"
+
+namespace {
+
+const std::string kBinary = WAVEQUAD_BINARY_DIR "/client/wavequad";
+const std::string kData = WAVEQUAD_TEST_DATA;
+
+struct CliRun {
+  int code = -1;
+  std::string out;  // stdout
+};
+
+CliRun run(const std::string& args) {
+  CliRun r;
+  const std::string cmd = kBinary + " " + args + " 2>/dev/null";
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int st = pclose(p);
+  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+std::string tmp(const std::string& name) { return ::testing::TempDir() + "/wq_cli_report_" + name; }
+
+std::string slurp(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::ostringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+bool has(const std::string& s, const std::string& w) { return s.find(w) != std::string::npos; }
+
+const std::string kSquare = " --size-x 0.2 --size-y 0.125 --subdivision 1 --quiet";
+
+TEST(CliRemeshReport, WritesReportPictureAndPage) {
+  const std::string obj = tmp("square.obj"), json = tmp("r.json"), png = tmp("p.png"), html = tmp("h.html");
+  for (const auto& f : {obj, json, png, html}) std::filesystem::remove(f);
+  CliRun r = run("remesh " + kData + "/square.off -o " + obj + kSquare + " --report " + json + " --picture " + png +
+                 " --html " + html);
+  ASSERT_EQ(r.code, 0);
+
+  // The mesh written: all quads.
+  const wq::PolygonSoup mesh = wq::read_mesh(obj);
+  ASSERT_FALSE(mesh.polygons.empty());
+  for (const auto& p : mesh.polygons) ASSERT_EQ(p.size(), 4u);
+
+  // The JSON parses as the Report and holds the report stage's figures for
+  // that mesh.
+  const std::string text = slurp(json);
+  wavequad::v1::Report rep;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(text, &rep).ok()) << text.substr(0, 500);
+  ASSERT_GE(rep.stages_size(), 7);
+  EXPECT_EQ(rep.stages(rep.stages_size() - 1).name(), "report");
+  EXPECT_TRUE(rep.stages(rep.stages_size() - 1).figures().count("singularities"));
+  EXPECT_EQ(rep.quads().quads(), mesh.polygons.size());
+  EXPECT_EQ(rep.quads().vertices(), mesh.points.size());
+  uint64_t corners = rep.quads().corner_angle_hist().below() + rep.quads().corner_angle_hist().above();
+  for (auto c : rep.quads().corner_angle_hist().counts()) corners += c;
+  EXPECT_EQ(corners, 4 * mesh.polygons.size());
+  EXPECT_EQ(rep.fit_error().quads(), mesh.polygons.size());
+  EXPECT_GT(rep.distances().samples_on_quads(), 0u);
+  EXPECT_LT(rep.distances().hausdorff_relative(), 1e-6);  // flat output in the flat square
+  EXPECT_NEAR(rep.distances().bbox_diagonal(), std::sqrt(2.0), 1e-12);
+  EXPECT_EQ(rep.input().faces(), 5000u);
+  // protobuf's JSON mapping, zeros printed ("0 singularities" is visible).
+  for (const char* w : {"\"cornerAngleHist\"", "\"fitError\"", "\"hausdorff\"", "\"singularities\"", "\"count\""})
+    EXPECT_TRUE(has(text, w)) << w;
+
+  // A valid PNG of the default size, with pixels other than the background.
+  const std::string bytes = slurp(png);
+  ASSERT_GE(bytes.size(), 8u);
+  EXPECT_EQ(bytes.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  const wq::Image img = wq::decode_png(bytes);
+  EXPECT_EQ(img.width, 1200);
+  EXPECT_EQ(img.height, 900);
+  size_t drawn = 0;
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) drawn += img.at(x, y) != wq::Rgb{255, 255, 255} ? 1 : 0;
+  EXPECT_GT(drawn, size_t(img.width) * img.height / 50);
+
+  // One page with the pictures inlined, the histograms as SVG, no outside files.
+  const std::string page = slurp(html);
+  EXPECT_TRUE(has(page, "<html"));
+  EXPECT_TRUE(has(page, "data:image/png;base64,"));
+  EXPECT_TRUE(has(page, "<svg"));
+  EXPECT_FALSE(has(page, "src=\"http"));
+}
+
+TEST(CliRemeshReport, HelpAndUnwritablePaths) {
+  CliRun h = run("remesh --help");
+  EXPECT_EQ(h.code, 0);
+  for (const char* w : {"--report VALUE", "--picture VALUE", "--html VALUE"}) EXPECT_TRUE(has(h.out, w)) << w;
+  const std::string in = kData + "/square.off", obj = tmp("square2.obj");
+  // Refused before the remesh runs: nothing is written, not even the mesh.
+  std::filesystem::remove(obj);
+  for (const char* flag : {"--report", "--picture", "--html"})
+    EXPECT_EQ(run("remesh " + in + " -o " + obj + kSquare + " " + flag + " /nonexistent-dir/f").code, 73) << flag;
+  EXPECT_FALSE(std::filesystem::exists(obj));
+}
+
+}  // namespace
