@@ -23,7 +23,11 @@ struct RefineResult {
 };
 
 // Splits every edge e longer than max_length[e] at its midpoint, relatively
-// longest first, until none is. Per-edge data follow the edges: both halves
+// longest first, until none is. An edge is split as a longest-edge
+// bisection (Rivara): when a face next to it has a longer edge, that edge
+// (and the longer ones on its path) is split first, even within its bound,
+// so the angles stay bounded below and refinement ends on any bounds. It
+// costs O((edges + splits) log) time. Per-edge data follow the edges: both halves
 // of a split edge keep max_length and edge_flag (a feature stays a feature);
 // the new edges across get the smallest max_length of their face and flag 0.
 // Flagged edges are never flipped. Every vector in vertex_tags gets, for a new

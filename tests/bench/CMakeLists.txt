@@ -1,5 +1,7 @@
 # Benchmarks print figures; they are not tests. Each bench_<name>.cpp is one
 # binary; bench_service*.cpp and bench_queue*.cpp also link the server.
+# bench_refine needs only the field stage (it times the mesh stage's
+# refinement on the field's bounds), so it builds without the later stages.
 find_package(benchmark CONFIG REQUIRED)
 file(GLOB benches CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
 foreach(src ${benches})
@@ -10,7 +12,11 @@ foreach(src ${benches})
     WAVEQUAD_SHARED_MESHES="${WAVEQUAD_SHARED_MESHES}"
     WAVEQUAD_TEST_DATA="${WAVEQUAD_TEST_DATA}"
     WAVEQUAD_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  target_link_libraries(${name} PRIVATE wavequad_core benchmark::benchmark)
+  if(name STREQUAL "bench_refine")
+    target_link_libraries(${name} PRIVATE wavequad_field benchmark::benchmark)
+  else()
+    target_link_libraries(${name} PRIVATE wavequad_core benchmark::benchmark)
+  endif()
   if(name MATCHES "^bench_(service|queue)" AND TARGET wavequad_server_lib)
     target_link_libraries(${name} PRIVATE wavequad_server_lib)
   endif()
