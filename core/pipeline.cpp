@@ -195,7 +195,17 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
       StageTimer t(ctx, report, "msc");
       const NodeStarResult stars = split_node_stars(surface, art.fields, art.wave, popt.node_stars, ctx);
       art.complex = build_quasi_dual(surface, art.fields, art.wave, popt.msc, ctx);
+      int refined_edges = 0;
+      for (int r = 0; r < popt.msc_refinement_rounds && !art.complex.invalid_regions.empty(); ++r) {
+        std::vector<int> faces;
+        for (const auto& region : art.complex.invalid_regions) faces.insert(faces.end(), region.begin(), region.end());
+        ctx.log().info("msc refinement round {}: {} invalid region(s), {} faces", r + 1,
+                       art.complex.invalid_regions.size(), faces.size());
+        refined_edges += refine_faces(surface, art.fields, art.wave, faces, ctx);
+        art.complex = build_quasi_dual(surface, art.fields, art.wave, popt.msc, ctx);
+      }
       t.figure("split_node_faces", stars.split_faces);
+      t.figure("refined_edges", refined_edges);
       int minima = 0, maxima = 0, saddles = 0;
       for (auto& c : art.complex.critical_points) {
         if (c.kind == CriticalKind::Minimum) ++minima;

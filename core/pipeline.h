@@ -10,7 +10,7 @@
 #include "core/mesh/soup.h"
 #include "core/mesh/surface.h"
 #include "core/mesh/validate.h"
-#include "core/msc/node_stars.h"
+#include "core/msc/local_refinement.h"
 #include "core/msc/quasi_dual.h"
 #include "core/param/chart_param.h"
 #include "core/quad/extract.h"
@@ -63,6 +63,9 @@ struct PipelineOptions {
   MscOptions msc;
   ParamOptions param;
   QuadOptions quads;
+  // Rounds of refining the invalid regions and rebuilding the complex on the
+  // same wave, before the size is shrunk and the wave recomputed.
+  int msc_refinement_rounds = 2;
   int chart_repair_rounds = 3;  // RemeshOptions.chart_repair_rounds overrides
   double repair_shrink = 0.6;   // size factor where charts failed
   // With a quad-count target: rerun the fields when the predicted count

@@ -27,8 +27,13 @@ struct NodeStarResult {
   int split_faces = 0;   // faces split 1-to-3, over all rounds
 };
 
-// Splits, in place, the faces around the extrema of F = cc (interior PL
-// extrema and extrema along feature lines), and carries everything the later
+// Local refinement for the complex, keeping the wave (ALGORITHM.md §6.5:
+// "if there is no path, split the edges inside the cell and retry"). Both
+// operations interpolate cc linearly, so F's PL critical points stay where
+// they are; only the room between the diagonals grows.
+//
+// split_node_stars: splits, in place, the faces around the extrema of F = cc
+// (interior PL extrema and extrema along feature lines) 1-to-3, and carries everything the later
 // stages read onto the new vertices, edges and faces: the surface's maps to
 // the input (new faces name their parent's input face), the features (new
 // edges and vertices are not features), the cross field (new vertices take
@@ -37,5 +42,14 @@ struct NodeStarResult {
 // (new vertices the mean cc of their face). Existing indices stay valid.
 NodeStarResult split_node_stars(Surface& surface, FieldResult& fields, WaveResult& wave,
                                 const NodeStarOptions& options, StageContext& ctx);
+
+// Splits every edge of `faces` once at its midpoint (each face into about
+// four), carrying the same data as split_node_stars; split edges and the new
+// edges get the mean of their parent's (isotropic) sizes, halves of a feature
+// edge stay feature edges. Where two diagonals leave a node side by side,
+// vertex-disjoint but adjacent, this opens a corridor between them. Returns
+// the number of edges split.
+int refine_faces(Surface& surface, FieldResult& fields, WaveResult& wave, const std::vector<int>& faces,
+                 StageContext& ctx);
 
 }  // namespace wq

@@ -4,7 +4,7 @@
 
 #include "core/field/frames.h"
 #include "core/field/tangent_space.h"
-#include "core/msc/node_stars.h"
+#include "core/msc/local_refinement.h"
 #include "msc_test_util.h"
 
 namespace wq::test {
