@@ -1,7 +1,3 @@
-// GCC 12 reports OpenMesh's default-constructed Vec3d property slots (filled
-// right after by add_vertex) as maybe-uninitialized; a false positive.
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-
 #include "core/mesh/primitives.h"
 
 #include <cmath>

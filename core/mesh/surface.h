@@ -5,9 +5,22 @@
 #include <vector>
 
 #include <Eigen/Core>
+// GCC 12 warns -Wmaybe-uninitialized wherever a TriMesh is used: OpenMesh's
+// property push_back copies a default-constructed VectorT, whose components
+// are left unset on purpose (the slot is filled right after). GCC honours
+// the pragma at the inlined header location, so silencing it around the
+// OpenMesh headers keeps the warning on for our own code. This is the only
+// place OpenMesh is included.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #include <OpenMesh/Core/Geometry/VectorT.hh>
 #include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
 
 namespace wq {
 

@@ -1,11 +1,6 @@
 // Validation and repair (ALGORITHM.md §1). Everything works on flat arrays
 // and sorted edge lists rather than a half-edge structure, because the input
 // may be anything: non-manifold, inconsistently oriented, full of duplicates.
-// OpenMesh default-constructs a point in PropertyT::push_back (add_vertex) and
-// GCC 12 flags the copy as maybe-uninitialized after inlining.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#endif
 
 #include "core/mesh/validate.h"
 

@@ -4,8 +4,6 @@
 // the counts: critical points, cancelled pairs, cells, charts, invalid
 // regions. Also flat tori of growing size with the analytic wave, for the
 // scaling.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -21,7 +19,6 @@
 #include "core/msc/quasi_dual.h"
 #include "core/pipeline.h"
 #include "core/wave/wave.h"
-#pragma GCC diagnostic pop
 
 namespace {
 

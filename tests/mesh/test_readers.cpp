@@ -1,8 +1,3 @@
-// OpenMesh's add_vertex copies a default-constructed point; GCC 12 flags it.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#endif
-
 // Readers and writers: every format and variant the issue lists, format by
 // content, limits, and bad bytes refused with a message that says where.
 #include <gtest/gtest.h>

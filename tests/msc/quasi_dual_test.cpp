@@ -1,7 +1,4 @@
 // ALGORITHM.md §6 tests: analytic waves on procedural meshes.
-// GCC 12 reports OpenMesh's default-constructed Vec3d property slots as
-// maybe-uninitialized; a false positive.
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -1,8 +1,5 @@
 // The quasi-dual complex on the real meshes, from the real fields and wave:
 // every chart is valid or reported, never a silently broken one.
-// GCC 12 reports OpenMesh's default-constructed Vec3d property slots as
-// maybe-uninitialized; a false positive.
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <gtest/gtest.h>
 
 #include <algorithm>

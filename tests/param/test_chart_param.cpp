@@ -1,10 +1,6 @@
 // ALGORITHM.md §7 tests: linear precision of Step 0, the exact flat grid,
 // continuity across charts with different domains, holonomy around nodes,
 // gauge invariance of the domains, and refusal of broken complexes.
-// OpenMesh's PropertyT<Vec3d>::push_back() value-initializes a VectorT whose
-// default constructor leaves it uninitialized; GCC flags it inside the
-// library's header. The value is overwritten right after.
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <gtest/gtest.h>
 
 #include <cmath>

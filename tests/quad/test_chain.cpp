@@ -1,6 +1,5 @@
 // The real chain fields -> wave -> quasi-dual -> param -> quads on
 // procedural meshes with known answers (ALGORITHM.md §8 "Flat-square case").
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // OpenMesh VectorT, see test_extract.cpp
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,10 +1,6 @@
 // ALGORITHM.md §8 tests: the exact flat-square grids, watertightness, Euler
 // characteristic, no duplicate positions, orientation, cube feature edges
 // on output edges, input units, and refusal of a broken result.
-// OpenMesh's PropertyT<Vec3d>::push_back() value-initializes a VectorT whose
-// default constructor leaves it uninitialized; GCC flags it inside the
-// library's header. The value is overwritten right after.
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -2,10 +2,6 @@
 // is exact, so the standing wave cos(pi X.p/mu) cos(pi Y.p/eta) has zero
 // energy: the flat square with feature boundary and corners, an L shape, and
 // a flat torus with the frame rotated by 30 degrees.
-// OpenMesh's VectorT leaves its elements uninitialized by design; GCC 12
-// flags the property push_back it instantiates. Silence it for the headers.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -16,7 +12,6 @@
 #include "core/common/errors.h"
 #include "core/wave/wave.h"
 #include "wave/flat_fields.h"
-#pragma GCC diagnostic pop
 
 namespace wq {
 namespace {

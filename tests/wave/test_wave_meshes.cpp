@@ -1,9 +1,7 @@
 // The wave on real meshes with real fields (read_mesh, prepare_surface,
 // compute_fields): hard constraints exact on fandisk's features and corners,
-// energy monotone, gauge invariance, and the direct method's eq. 19 residual
+// energy monotone, gauge invariance, the stall criterion, and the direct method's eq. 19 residual
 // against the indirect method's (ZHLB §7's claim) on fandisk and a bunny.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // OpenMesh VectorT, see test_wave_flat.cpp
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -17,7 +15,6 @@
 #include "core/mesh/validate.h"
 #include "core/wave/wave.h"
 #include "wave/flat_fields.h"
-#pragma GCC diagnostic pop
 
 namespace wq {
 namespace {
@@ -99,6 +96,35 @@ TEST(WaveMeshes, FandiskGaugeInvariance) {
   for (size_t v = 0; v < r.f.size(); ++v) diff = std::max(diff, std::abs(r.f[v][0] - base.f[v][0]));
   std::printf("fandisk gauge change: max |cc difference| = %.3g\n", diff);
   EXPECT_LT(diff, 1e-9);
+}
+
+// The stall criterion only ends the run: up to its stop the accepted steps
+// are those of a run without it, it fires exactly when E fell by less than
+// stall_tolerance over the last stall_window accepted steps, and not before.
+TEST(WaveMeshes, StallStopsTheTailWithoutChangingTheSteps) {
+  const MeshCase& c = mesh_case("fandisk.off");
+  const WaveProblem p = make_wave_problem(c.surface.mesh, c.fields);
+  StageContext ctx;
+  WaveOptions stall;
+  stall.stall_window = 5;
+  stall.stall_tolerance = 1e-2;
+  WaveOptions off = stall;
+  off.stall_window = 0;
+  const WaveResult a = solve_wave(p, stall, ctx);
+  const WaveResult b = solve_wave(p, off, ctx);
+  std::printf("fandisk stall (5 steps, 1e-2): %d iterations (%s); without: %d (%s)\n", a.iterations,
+              a.stop_reason.c_str(), b.iterations, b.stop_reason.c_str());
+  ASSERT_EQ(a.stop_reason, "energy stalled");
+  ASSERT_LT(a.iterations, b.iterations);
+  ASSERT_LE(a.energy_history.size(), b.energy_history.size());
+  for (size_t k = 0; k < a.energy_history.size(); ++k)
+    EXPECT_EQ(a.energy_history[k], b.energy_history[k]) << "accepted step " << k;
+  const auto& h = a.energy_history;
+  const int w = stall.stall_window;
+  auto stalled = [&](size_t k) { return h[k - w] - h[k] < stall.stall_tolerance * h[k - w]; };
+  ASSERT_GT(h.size(), static_cast<size_t>(w));
+  EXPECT_TRUE(stalled(h.size() - 1));
+  for (size_t k = w; k + 1 < h.size(); ++k) EXPECT_FALSE(stalled(k)) << "accepted step " << k;
 }
 
 void compare_methods(const std::string& file) {
