@@ -266,27 +266,91 @@ double vertex_energy(VertexTerms terms, const std::vector<Vector4d>& f, double w
   return sum;
 }
 
+LmOutcome run_lm(std::vector<Vector4d>& f, const WaveOptions& options, StageContext& ctx,
+                 double progress_from, double progress_to, const LmEnergy& energy_of,
+                 const LmStep& step_at) {
+  LmOutcome out;
+  const size_t nv = f.size();
+  double energy = energy_of(f);
+  out.energy.push_back(energy);
+  double lambda = options.initial_damping;
+  std::vector<Vector4d> trial(nv);
+  Eigen::VectorXd delta(4 * static_cast<Eigen::Index>(nv));
+  bool relinearize = true;
+  for (int it = 0; it < options.max_iterations; ++it) {
+    ctx.check_cancelled();
+    if (energy <= options.absolute_energy_tol) {
+      out.stop_reason = "energy below absolute tolerance";
+      break;
+    }
+    step_at(f, lambda, relinearize, delta);
+    ++out.iterations;
+    for (size_t v = 0; v < nv; ++v) trial[v] = f[v] + delta.segment<4>(4 * v);
+    const double trial_energy = energy_of(trial);
+    const double step = delta.lpNorm<Eigen::Infinity>();
+    if (std::isfinite(trial_energy) && trial_energy < energy) {
+      const double decrease = energy - trial_energy;
+      const double previous = energy;
+      f.swap(trial);
+      energy = trial_energy;
+      out.energy.push_back(energy);
+      ++out.accepted;
+      lambda = std::max(lambda / options.damping_decrease, 1e-15);
+      relinearize = true;
+      ctx.log().debug("wave: iteration {} E = {:.6e} lambda = {:.1e} step = {:.2e}", it + 1, energy,
+                      lambda, step);
+      ctx.progress(progress_from + (progress_to - progress_from) *
+                                       std::min(1.0, (it + 1.0) / options.max_iterations),
+                   "iteration " + std::to_string(it + 1) + " E=" + std::to_string(energy));
+      if (decrease < options.relative_energy_tol * previous) {
+        out.stop_reason = "relative energy decrease below tolerance";
+        break;
+      }
+      if (step < options.step_tol) {
+        out.stop_reason = "step below tolerance";
+        break;
+      }
+      // Stall: over the last stall_window accepted steps E fell by less than
+      // stall_tolerance relative; the wave's structure no longer changes.
+      const int w = options.stall_window;
+      if (w > 0 && out.accepted >= w) {
+        const double before = out.energy[out.energy.size() - 1 - w];
+        if (before - energy < options.stall_tolerance * before) {
+          out.stop_reason = "energy stalled";
+          break;
+        }
+      }
+    } else {
+      lambda *= options.damping_increase;
+      relinearize = false;
+      if (step < options.step_tol) {
+        out.stop_reason = "step below tolerance";
+        break;
+      }
+      if (lambda > options.max_damping) {
+        out.stop_reason = "no decrease at maximal damping";
+        break;
+      }
+    }
+  }
+  if (out.stop_reason.empty()) out.stop_reason = "iteration limit";
+  return out;
+}
+
 LmOutcome minimize_lm(const BlockSystem& system, VertexTerms terms, double w_a, double w_b,
                       std::vector<Vector4d>& f, const WaveOptions& options, StageContext& ctx,
                       double progress_from, double progress_to) {
   const WaveProblem& problem = system.problem();
   const int nv = problem.num_vertices;
   const SparseMatrix& k_edge = system.edge_matrix();
-  LmOutcome out;
   if (system.size() == 0) {
+    LmOutcome out;
     out.stop_reason = "no free unknowns";
     return out;
   }
 
-  auto energy_of = [&](const std::vector<Vector4d>& g) {
-    return system.edge_energy(g) + vertex_energy(terms, g, w_a, w_b);
-  };
-
   // Eliminated components must be exactly 0 (they are not unknowns).
-  Eigen::VectorXd x = system.gather(f);
-  system.scatter(x, f);
-  double energy = energy_of(f);
-  out.energy.push_back(energy);
+  system.scatter(system.gather(f), f);
 
   // Entries of the diagonal blocks, reused by every iteration.
   std::vector<std::array<int, 16>> block_entry(nv);
@@ -301,6 +365,7 @@ LmOutcome minimize_lm(const BlockSystem& system, VertexTerms terms, double w_a, 
       if (system.column(v, c) >= 0) diagonal[system.column(v, c)] = block_entry[v][5 * c];
 
   SparseMatrix lhs = k_edge;
+  SparseMatrix damped = k_edge;
   SparseSolver solver;
   solver.analyze(lhs);
 
@@ -308,24 +373,19 @@ LmOutcome minimize_lm(const BlockSystem& system, VertexTerms terms, double w_a, 
   for (int i : diagonal) mean_diag += k_edge.valuePtr()[i];
   mean_diag /= system.size();
   const double diag_floor = 1e-12 * std::max(mean_diag, 1e-300);
-
-  double lambda = options.initial_damping;
-  std::vector<Vector4d> trial(nv);
   Eigen::VectorXd gradient(system.size());
-  bool need_linearization = true;
 
-  for (int it = 0; it < options.max_iterations; ++it) {
-    ctx.check_cancelled();
-    if (energy <= options.absolute_energy_tol) {
-      out.stop_reason = "energy below absolute tolerance";
-      break;
-    }
-    if (need_linearization) {
+  auto energy_of = [&](const std::vector<Vector4d>& g) {
+    return system.edge_energy(g) + vertex_energy(terms, g, w_a, w_b);
+  };
+  auto step_at = [&](const std::vector<Vector4d>& fv, double lambda, bool relinearize,
+                     Eigen::VectorXd& delta) {
+    if (relinearize) {
       // Gauss-Newton: K_E + sum_v J_v^T J_v, gradient K_E x + J_V^T r_V.
       std::copy(k_edge.valuePtr(), k_edge.valuePtr() + k_edge.nonZeros(), lhs.valuePtr());
-      gradient = k_edge.selfadjointView<Eigen::Lower>() * x;
+      gradient = k_edge.selfadjointView<Eigen::Lower>() * system.gather(fv);
       for (int v = 0; v < nv; ++v) {
-        const VertexResidual vr = vertex_residual(terms, f[v], w_a, w_b);
+        const VertexResidual vr = vertex_residual(terms, fv[v], w_a, w_b);
         const Eigen::Matrix4d jtj = vr.J.transpose() * vr.J;
         const Eigen::Vector4d jtr = vr.J.transpose() * vr.r;
         for (int r = 0; r < 4; ++r) {
@@ -338,55 +398,20 @@ LmOutcome minimize_lm(const BlockSystem& system, VertexTerms terms, double w_a, 
           }
         }
       }
-      need_linearization = false;
     }
     // Marquardt damping on a copy of the undamped diagonal.
-    SparseMatrix damped = lhs;
+    std::copy(lhs.valuePtr(), lhs.valuePtr() + lhs.nonZeros(), damped.valuePtr());
     for (int i : diagonal)
       damped.valuePtr()[i] += lambda * std::max(lhs.valuePtr()[i], diag_floor);
     solver.factorize(damped, "wave Gauss-Newton step");
-    const Eigen::VectorXd delta = -solver.solve(gradient);
-    ++out.iterations;
-
-    const Eigen::VectorXd x_trial = x + delta;
-    system.scatter(x_trial, trial);
-    const double trial_energy = energy_of(trial);
-    const double step = delta.lpNorm<Eigen::Infinity>();
-    if (std::isfinite(trial_energy) && trial_energy < energy) {
-      const double decrease = energy - trial_energy;
-      x = x_trial;
-      f.swap(trial);
-      const double previous = energy;
-      energy = trial_energy;
-      out.energy.push_back(energy);
-      ++out.accepted;
-      lambda = std::max(lambda / options.damping_decrease, 1e-15);
-      need_linearization = true;
-      ctx.progress(progress_from + (progress_to - progress_from) *
-                                       std::min(1.0, (it + 1.0) / options.max_iterations),
-                   "iteration " + std::to_string(it + 1) + " E=" + std::to_string(energy));
-      if (decrease < options.relative_energy_tol * previous) {
-        out.stop_reason = "relative energy decrease below tolerance";
-        break;
+    const Eigen::VectorXd x_delta = -solver.solve(gradient);
+    for (int v = 0; v < nv; ++v)
+      for (int c = 0; c < 4; ++c) {
+        const int col = system.column(v, c);
+        delta[4 * v + c] = col >= 0 ? x_delta[col] : 0.0;
       }
-      if (step < options.step_tol) {
-        out.stop_reason = "step below tolerance";
-        break;
-      }
-    } else {
-      lambda *= options.damping_increase;
-      if (step < options.step_tol) {
-        out.stop_reason = "step below tolerance";
-        break;
-      }
-      if (lambda > options.max_damping) {
-        out.stop_reason = "no decrease at maximal damping";
-        break;
-      }
-    }
-  }
-  if (out.stop_reason.empty()) out.stop_reason = "iteration limit";
-  return out;
+  };
+  return run_lm(f, options, ctx, progress_from, progress_to, energy_of, step_at);
 }
 
 int smallest_eigenvector(const BlockSystem& system, std::vector<Vector4d>& g,

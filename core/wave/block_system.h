@@ -6,6 +6,7 @@
 // over the free components (constrained ones are eliminated: they are 0).
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -82,6 +83,20 @@ struct LmOutcome {
   std::vector<double> energy;  // start and after every accepted step
   std::string stop_reason;
 };
+
+// The Levenberg-Marquardt accept/reject loop both systems share (ALGORITHM.md
+// §5 "LM iteration" and "Stopping", plus the stall criterion of WaveOptions).
+// `energy` evaluates the objective at a candidate f. `step` writes the
+// damped Gauss-Newton step at f for damping lambda into delta (4 per vertex,
+// 0 on eliminated components); `relinearize` is false after a rejected step,
+// when f is unchanged and only lambda differs. f's eliminated components
+// must already be 0. Progress is reported within [progress_from, progress_to].
+using LmEnergy = std::function<double(const std::vector<Eigen::Vector4d>& f)>;
+using LmStep = std::function<void(const std::vector<Eigen::Vector4d>& f, double lambda,
+                                  bool relinearize, Eigen::VectorXd& delta)>;
+LmOutcome run_lm(std::vector<Eigen::Vector4d>& f, const WaveOptions& options, StageContext& ctx,
+                 double progress_from, double progress_to, const LmEnergy& energy,
+                 const LmStep& step);
 
 // Minimizes edge rows + vertex terms over the free components of f in place.
 // Progress is reported within [progress_from, progress_to].

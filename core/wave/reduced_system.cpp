@@ -104,10 +104,54 @@ ReducedWaveSystem::ReducedWaveSystem(const WaveProblem& problem) : problem_(&pro
   }
   diag_pos_.resize(nv_);
   for (int v = 0; v < nv_; ++v) diag_pos_[v] = position(v, v);
-  rhs_.setZero(nv_);
-  a_inv_.assign(nv_, Matrix3d::Zero());
+
+  // The edge rows' part of everything, once. A row over (cc_j, cc_v, t_v)
+  // has coefficients (1, -c0, -c_t).
+  row_local_.resize(row_target_.size());
+  row_t_.resize(row_target_.size());
+  edge_values_.assign(keys.size(), 0.0);
+  edge_cc_diag_.assign(nv_, 0.0);
+  edge_a_.assign(nv_, Matrix3d::Zero());
   b_.assign(3 * star_.size(), 0.0);
+  for (int v = 0; v < nv_; ++v) {
+    const int s0 = star_start_[v];
+    const int m = star_start_[v + 1] - s0;
+    max_star_ = std::max(max_star_, m);
+    const int* pairs = pair_pos_.data() + pair_start_[v];
+    for (int k = row_start_[v]; k < row_start_[v + 1]; ++k) {
+      const Vector4d& c = row_coeff_[k];
+      const int lj = static_cast<int>(
+          std::lower_bound(star_.begin() + s0 + 1, star_.begin() + s0 + m, row_target_[k]) -
+          (star_.begin() + s0));
+      row_local_[k] = lj;
+      Vector3d ct = Vector3d::Zero();
+      for (int p = 0; p < nt_[v]; ++p) ct[p] = c[t_comp_[v][p]];
+      row_t_[k] = ct;
+      const int tri = lj * (lj + 1) / 2;  // pair (lj, 0); (lj, lj) is tri + lj
+      edge_values_[pairs[tri + lj]] += 1.0;
+      edge_values_[pairs[0]] += c[0] * c[0];
+      edge_values_[pairs[tri]] -= c[0];
+      edge_cc_diag_[row_target_[k]] += 1.0;
+      edge_cc_diag_[v] += c[0] * c[0];
+      edge_a_[v] += ct * ct.transpose();
+      for (int p = 0; p < 3; ++p) {
+        b_[3 * (s0 + lj) + p] -= ct[p];
+        b_[3 * s0 + p] += c[0] * ct[p];
+      }
+    }
+  }
+  double mean_diag = 0;
+  for (double d : edge_cc_diag_) mean_diag += d;
+  mean_diag = std::max(mean_diag / std::max(nv_, 1), 1e-300);
+  floor_ = 1e-14 * mean_diag;
+
+  rhs_.setZero(nv_);
+  g_cc_.setZero(nv_);
+  a_inv_.assign(nv_, Matrix3d::Zero());
+  b_self_.assign(nv_, Vector3d::Zero());
   g_t_.assign(nv_, Vector3d::Zero());
+  vertex_cc_diag_.assign(nv_, 0.0);
+  w_.assign(max_star_, Vector3d::Zero());
 }
 
 double ReducedWaveSystem::energy(const std::vector<Vector4d>& f, double w_norm, double w_rank) const {
@@ -128,22 +172,9 @@ void ReducedWaveSystem::assemble(const std::vector<Vector4d>* f, double w_norm, 
                                  double lambda, double cc_shift, double t_regularization,
                                  bool with_gradient) {
   double* values = s_.valuePtr();
-  std::fill(values, values + s_.nonZeros(), 0.0);
+  std::copy(edge_values_.begin(), edge_values_.end(), values);
   rhs_.setZero();
-  // Constant part of the cc diagonal, for the Marquardt scaling.
-  std::vector<double> cc_diag(nv_, 0.0);
-  for (int v = 0; v < nv_; ++v)
-    for (int k = row_start_[v]; k < row_start_[v + 1]; ++k) {
-      cc_diag[row_target_[k]] += 1.0;
-      cc_diag[v] += row_coeff_[k][0] * row_coeff_[k][0];
-    }
-  double mean_diag = 0;
-  for (double d : cc_diag) mean_diag += d;
-  mean_diag = std::max(mean_diag / std::max(nv_, 1), 1e-300);
-  const double floor = 1e-14 * mean_diag;
-
-  Eigen::VectorXd g_cc = Eigen::VectorXd::Zero(nv_);
-  Eigen::MatrixXd local, b;
+  g_cc_.setZero();
   for (int v = 0; v < nv_; ++v) {
     const int s0 = star_start_[v];
     const int m = star_start_[v + 1] - s0;
@@ -152,100 +183,88 @@ void ReducedWaveSystem::assemble(const std::vector<Vector4d>* f, double w_norm, 
     Vector4d jtr = Vector4d::Zero();
     if (f) {
       const VertexResidual vr = vertex_residual(VertexTerms::NormAndRank, (*f)[v], w_norm, w_rank);
-      jtj = vr.J.transpose() * vr.J;
-      jtr = vr.J.transpose() * vr.r;
+      jtj.noalias() = vr.J.transpose() * vr.J;
+      jtr.noalias() = vr.J.transpose() * vr.r;
     }
-    local.setZero(m, m);
-    b.setZero(nt, m);
-    Matrix3d a = Matrix3d::Zero();
     Vector3d gt = Vector3d::Zero();
-    for (int k = row_start_[v]; k < row_start_[v + 1]; ++k) {
-      const Vector4d& c = row_coeff_[k];
-      const int j = row_target_[k];
-      const int lj = static_cast<int>(std::lower_bound(star_.begin() + s0 + 1, star_.begin() + s0 + m, j) -
-                                      (star_.begin() + s0));
-      // Row over (cc_j, cc_v, t_v) with coefficients (1, -c0, -c_t).
-      local(lj, lj) += 1.0;
-      local(0, 0) += c[0] * c[0];
-      local(lj, 0) -= c[0];
-      local(0, lj) -= c[0];
-      double r = 0;
-      if (with_gradient) {
-        r = (*f)[j][0] - c.dot((*f)[v]);
-        g_cc[j] += r;
-        g_cc[v] -= c[0] * r;
+    if (with_gradient) {
+      const Vector4d& fv = (*f)[v];
+      for (int k = row_start_[v]; k < row_start_[v + 1]; ++k) {
+        const int j = row_target_[k];
+        const double r = (*f)[j][0] - row_coeff_[k].dot(fv);
+        g_cc_[j] += r;
+        g_cc_[v] -= row_coeff_[k][0] * r;
+        gt -= row_t_[k] * r;
       }
-      for (int p = 0; p < nt; ++p) {
-        const double cp = c[t_comp_[v][p]];
-        b(p, lj) -= cp;
-        b(p, 0) += c[0] * cp;
-        if (with_gradient) gt[p] -= cp * r;
-        for (int q = 0; q < nt; ++q) a(p, q) += cp * c[t_comp_[v][q]];
-      }
+      g_cc_[v] += jtr[0];
     }
     // Vertex terms: the (cc, t) block of J_v^T J_v.
-    local(0, 0) += jtj(0, 0);
-    if (with_gradient) g_cc[v] += jtr[0];
+    values[pair_pos_[pair_start_[v]]] += jtj(0, 0);
+    vertex_cc_diag_[v] = jtj(0, 0);
+    if (nt == 0) {
+      g_t_[v] = gt;
+      continue;
+    }
+    Matrix3d a = edge_a_[v];
+    Vector3d b0 = Eigen::Map<const Vector3d>(&b_[3 * s0]);
     for (int p = 0; p < nt; ++p) {
       const int cp = t_comp_[v][p];
-      b(p, 0) += jtj(cp, 0);
+      b0[p] += jtj(cp, 0);
       if (with_gradient) gt[p] += jtr[cp];
       for (int q = 0; q < nt; ++q) a(p, q) += jtj(cp, t_comp_[v][q]);
     }
-    for (int p = 0; p < nt; ++p) a(p, p) += std::max(lambda * a(p, p), floor) + t_regularization;
-    // Eliminate t_v: local -= B^T A^{-1} B, rhs += B^T A^{-1} g_t.
-    Matrix3d a_inv = Matrix3d::Zero();
-    if (nt > 0) {
-      Eigen::LLT<Eigen::MatrixXd> llt(a.topLeftCorner(nt, nt));
-      if (llt.info() != Eigen::Success)
-        throw NumericalFailure("wave: the local (cs, sc, ss) block of vertex " + std::to_string(v) +
-                               " is not positive definite");
-      a_inv.topLeftCorner(nt, nt) = llt.solve(Eigen::MatrixXd::Identity(nt, nt));
-      const Eigen::MatrixXd w = a_inv.topLeftCorner(nt, nt) * b;  // nt x m
-      local.noalias() -= b.transpose() * w;
-      if (with_gradient) {
-        const Eigen::VectorXd ag = a_inv.topLeftCorner(nt, nt) * gt.head(nt);
-        const Eigen::VectorXd add = b.transpose() * ag;
-        for (int p = 0; p < m; ++p) rhs_[star_[s0 + p]] += add[p];
-      }
+    for (int p = 0; p < nt; ++p) a(p, p) += std::max(lambda * a(p, p), floor_) + t_regularization;
+    for (int p = nt; p < 3; ++p) a(p, p) = 1.0;  // padding: B's rows there are 0
+    // Eliminate t_v: S -= B^T A^{-1} B, rhs += B^T A^{-1} g_t.
+    const Eigen::LLT<Matrix3d> llt(a);
+    if (llt.info() != Eigen::Success)
+      throw NumericalFailure("wave: the local (cs, sc, ss) block of vertex " + std::to_string(v) +
+                             " is not positive definite");
+    Matrix3d a_inv = llt.solve(Matrix3d::Identity());
+    for (int p = nt; p < 3; ++p) a_inv.row(p).setZero(), a_inv.col(p).setZero();
+    auto column = [&](int q) -> Vector3d {
+      return q == 0 ? b0 : Vector3d(Eigen::Map<const Vector3d>(&b_[3 * (s0 + q)]));
+    };
+    for (int q = 0; q < m; ++q) w_[q].noalias() = a_inv * column(q);
+    int k = pair_start_[v];
+    for (int p = 0; p < m; ++p) {
+      const Vector3d bp = column(p);
+      for (int q = 0; q <= p; ++q) values[pair_pos_[k++]] -= bp.dot(w_[q]);
+    }
+    if (with_gradient) {
+      const Vector3d ag = a_inv * gt;
+      for (int p = 0; p < m; ++p) rhs_[star_[s0 + p]] += column(p).dot(ag);
     }
     a_inv_[v] = a_inv;
+    b_self_[v] = b0;
     g_t_[v] = gt;
-    for (int p = 0; p < nt; ++p)
-      for (int q = 0; q < m; ++q) b_[3 * (s0 + q) + p] = b(p, q);
-    int k = pair_start_[v];
-    for (int p = 0; p < m; ++p)
-      for (int q = 0; q <= p; ++q) values[pair_pos_[k++]] += local(p, q);
-    cc_diag[v] += jtj(0, 0);
   }
   for (int v = 0; v < nv_; ++v)
-    values[diag_pos_[v]] += std::max(lambda * cc_diag[v], lambda > 0 ? floor : 0.0) +
+    values[diag_pos_[v]] += std::max(lambda * (edge_cc_diag_[v] + vertex_cc_diag_[v]),
+                                     lambda > 0 ? floor_ : 0.0) +
                             cc_shift * problem_->vertex_area[v];
-  if (with_gradient) rhs_ -= g_cc;
+  if (with_gradient) rhs_ -= g_cc_;
 }
 
-Eigen::VectorXd ReducedWaveSystem::back_substitute(const Eigen::VectorXd& delta_cc) const {
+void ReducedWaveSystem::back_substitute(const Eigen::VectorXd& delta_cc,
+                                        Eigen::VectorXd& delta) const {
   // delta_t = A^{-1} (-g_t - B delta_cc), per vertex.
-  Eigen::VectorXd delta = Eigen::VectorXd::Zero(4 * static_cast<Eigen::Index>(nv_));
+  delta.setZero(4 * static_cast<Eigen::Index>(nv_));
   for (int v = 0; v < nv_; ++v) {
     delta[4 * v] = delta_cc[v];
     const int nt = nt_[v];
     if (nt == 0) continue;
-    Vector3d rhs = -g_t_[v];
     const int s0 = star_start_[v];
-    for (int q = 0; q < star_start_[v + 1] - s0; ++q) {
-      const double d = delta_cc[star_[s0 + q]];
-      for (int p = 0; p < nt; ++p) rhs[p] -= b_[3 * (s0 + q) + p] * d;
-    }
+    Vector3d rhs = -g_t_[v] - b_self_[v] * delta_cc[v];
+    for (int q = 1; q < star_start_[v + 1] - s0; ++q)
+      rhs -= Eigen::Map<const Vector3d>(&b_[3 * (s0 + q)]) * delta_cc[star_[s0 + q]];
     const Vector3d dt = a_inv_[v] * rhs;
     for (int p = 0; p < nt; ++p) delta[4 * v + t_comp_[v][p]] = dt[p];
   }
-  return delta;
 }
 
 LmOutcome ReducedWaveSystem::minimize(std::vector<Vector4d>& f, const WaveOptions& options,
                                       StageContext& ctx, double progress_from, double progress_to) {
-  LmOutcome out;
   // Eliminated components are exactly 0: they are not unknowns.
   for (int v = 0; v < nv_; ++v) {
     Vector4d kept = Vector4d::Zero();
@@ -253,61 +272,23 @@ LmOutcome ReducedWaveSystem::minimize(std::vector<Vector4d>& f, const WaveOption
     for (int p = 0; p < nt_[v]; ++p) kept[t_comp_[v][p]] = f[v][t_comp_[v][p]];
     f[v] = kept;
   }
-  double e = energy(f, options.w_norm, options.w_rank);
-  out.energy.push_back(e);
   if (!analyzed_) {
     solver_.analyze(s_);
     analyzed_ = true;
   }
-  double lambda = options.initial_damping;
-  std::vector<Vector4d> trial(nv_);
-  for (int it = 0; it < options.max_iterations; ++it) {
-    ctx.check_cancelled();
-    if (e <= options.absolute_energy_tol) {
-      out.stop_reason = "energy below absolute tolerance";
-      break;
-    }
-    assemble(&f, options.w_norm, options.w_rank, lambda, 0.0, 0.0, true);
+  Eigen::VectorXd delta_cc(nv_);
+  auto energy_of = [&](const std::vector<Vector4d>& g) {
+    return energy(g, options.w_norm, options.w_rank);
+  };
+  // Every step reassembles: lambda enters A_tt, so S changes even when f
+  // does not.
+  auto step_at = [&](const std::vector<Vector4d>& fv, double lambda, bool, Eigen::VectorXd& delta) {
+    assemble(&fv, options.w_norm, options.w_rank, lambda, 0.0, 0.0, true);
     solver_.factorize(s_, "wave Gauss-Newton step");
-    const Eigen::VectorXd delta = back_substitute(solver_.solve(rhs_));
-    ++out.iterations;
-    for (int v = 0; v < nv_; ++v) trial[v] = f[v] + delta.segment<4>(4 * v);
-    const double e_trial = energy(trial, options.w_norm, options.w_rank);
-    const double step = delta.lpNorm<Eigen::Infinity>();
-    if (std::isfinite(e_trial) && e_trial < e) {
-      const double decrease = e - e_trial;
-      const double previous = e;
-      f.swap(trial);
-      e = e_trial;
-      out.energy.push_back(e);
-      ++out.accepted;
-      lambda = std::max(lambda / options.damping_decrease, 1e-15);
-      ctx.log().debug("wave: iteration {} E = {:.6e} lambda = {:.1e} step = {:.2e}", it + 1, e, lambda, step);
-      ctx.progress(progress_from + (progress_to - progress_from) *
-                                       std::min(1.0, (it + 1.0) / options.max_iterations),
-                   "iteration " + std::to_string(it + 1) + " E=" + std::to_string(e));
-      if (decrease < options.relative_energy_tol * previous) {
-        out.stop_reason = "relative energy decrease below tolerance";
-        break;
-      }
-      if (step < options.step_tol) {
-        out.stop_reason = "step below tolerance";
-        break;
-      }
-    } else {
-      lambda *= options.damping_increase;
-      if (step < options.step_tol) {
-        out.stop_reason = "step below tolerance";
-        break;
-      }
-      if (lambda > options.max_damping) {
-        out.stop_reason = "no decrease at maximal damping";
-        break;
-      }
-    }
-  }
-  if (out.stop_reason.empty()) out.stop_reason = "iteration limit";
-  return out;
+    delta_cc = solver_.solve(rhs_);
+    back_substitute(delta_cc, delta);
+  };
+  return run_lm(f, options, ctx, progress_from, progress_to, energy_of, step_at);
 }
 
 namespace {
@@ -383,7 +364,8 @@ std::vector<Vector4d> ReducedWaveSystem::initialize(const WaveOptions& options, 
     if (converged) break;
   }
   // t = -A^{-1} B cc (g_t is zero after a gradient-free assembly).
-  const Eigen::VectorXd full = back_substitute(x);
+  Eigen::VectorXd full;
+  back_substitute(x, full);
   std::vector<Vector4d> f(nv_);
   for (int v = 0; v < nv_; ++v) f[v] = project_rank_one(full.segment<4>(4 * v), nt_[v]);
   return f;

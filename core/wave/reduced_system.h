@@ -9,6 +9,7 @@
 // small fraction of the 4V x 4V system (64x fewer flops per supernode).
 // The pattern is analysed once and serves the initialization and every LM
 // iteration.
+#include <array>
 #include <vector>
 
 #include <Eigen/Core>
@@ -37,34 +38,49 @@ class ReducedWaveSystem {
   double energy(const std::vector<Eigen::Vector4d>& f, double w_norm, double w_rank) const;
 
  private:
-  struct Assembly;
   // Builds S and its right-hand side for the given linearization; keeps what
-  // back-substitution needs.
+  // back-substitution needs. Allocates nothing.
   void assemble(const std::vector<Eigen::Vector4d>* f, double w_norm, double w_rank, double lambda,
                 double cc_shift, double t_regularization, bool with_gradient);
-  Eigen::VectorXd back_substitute(const Eigen::VectorXd& delta_cc) const;
+  // The full step (4 per vertex) from its cc part.
+  void back_substitute(const Eigen::VectorXd& delta_cc, Eigen::VectorXd& delta) const;
 
   const WaveProblem* problem_;
   int nv_ = 0;
-  // Free t components per vertex (indices 1..3 of f).
+  // Free t components per vertex (indices 1..3 of f), padded with 0.
   std::vector<std::array<int, 3>> t_comp_;
   std::vector<int> nt_;
-  // Outgoing rows per source vertex (CSR): target and c~ = P^T c in the
-  // source's gauge.
-  std::vector<int> row_start_, row_target_;
+  // Outgoing rows per source vertex (CSR): target, c~ = P^T c in the
+  // source's gauge, the target's place in the source's star, and c~ on the
+  // free t components (zero-padded).
+  std::vector<int> row_start_, row_target_, row_local_;
   std::vector<Eigen::Vector4d> row_coeff_;
+  std::vector<Eigen::Vector3d> row_t_;
   // Closed star per vertex (self first, then distinct targets) and the
   // position in S's values of each lower pair of it.
   std::vector<int> star_start_, star_;
   std::vector<int> pair_start_, pair_pos_;
   std::vector<int> diag_pos_;
+  int max_star_ = 0;
   SparseMatrix s_;
   Eigen::VectorXd rhs_;
-  // Per vertex, from the last assembly: A_tt^{-1} (nt x nt), B (nt x |star|),
-  // and g_t.
+  // What does not depend on f, built once: the edge rows' part of S's values
+  // (before eliminating t), of the cc diagonal, of A_tt (3x3, zero-padded)
+  // and of B (3 x |star| per vertex, at 3 * star_start); the Marquardt floor.
+  std::vector<double> edge_values_;
+  std::vector<double> edge_cc_diag_;
+  std::vector<Eigen::Matrix3d> edge_a_;
+  std::vector<double> b_;
+  double floor_ = 0;
+  // Per vertex, from the last assembly: A_tt^{-1} (zero-padded), B's self
+  // column (edge part plus the vertex terms), g_t, and the vertex terms' cc
+  // diagonal; scratch for A^{-1} B and the cc gradient.
   std::vector<Eigen::Matrix3d> a_inv_;
-  std::vector<double> b_;  // 3 * |star| per vertex, at 3 * star_start
+  std::vector<Eigen::Vector3d> b_self_;
   std::vector<Eigen::Vector3d> g_t_;
+  std::vector<double> vertex_cc_diag_;
+  std::vector<Eigen::Vector3d> w_;
+  Eigen::VectorXd g_cc_;
   SparseSolver solver_;
   bool analyzed_ = false;
 };

@@ -51,6 +51,8 @@ void check_options(const WaveOptions& o) {
   if (!(o.relative_energy_tol >= 0) || !(o.step_tol >= 0) || !(o.absolute_energy_tol >= 0) ||
       !(o.init_eigen_tol >= 0))
     bad("tolerances must be >= 0");
+  if (o.stall_window < 0 || !(o.stall_tolerance >= 0))
+    bad("stall_window and stall_tolerance must be >= 0");
 }
 
 // Unit angle pairs and their products (rank 1, unit norm by construction).

@@ -32,6 +32,14 @@ struct WaveOptions {
   double relative_energy_tol = 1e-8;  // stop when an accepted step lowers E by less
   double step_tol = 1e-7;             // stop when max |delta| is below
   double absolute_energy_tol = 1e-22;  // stop when E is below (exact solutions)
+  // Stall [derived]: stop when E fell by less than stall_tolerance (relative)
+  // over the last stall_window accepted steps. From the linear init the
+  // wave's extrema and charts settle within a few tens of steps, then E
+  // creeps down by 1e-4..1e-5 per step for the rest of the 200; see
+  // tests/bench/bench_wave.cpp. stall_window = 0 turns it off (the spec's
+  // three criteria alone).
+  int stall_window = 10;
+  double stall_tolerance = 3e-3;
   double initial_damping = 1e-4;      // lambda of the first LM step
   double damping_decrease = 3.0;      // lambda /= this after an accepted step
   double damping_increase = 4.0;      // lambda *= this after a rejected step
