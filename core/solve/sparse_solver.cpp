@@ -9,43 +9,107 @@
 
 namespace wq {
 
+namespace {
+// Auto's switch from CHOLMOD simplicial to supernodal, in unknowns. On the
+// wave's two-ring systems supernodal is the fastest from 11K unknowns on
+// (1.2x Eigen LDLT, 1.8x simplicial at 11K; 3.3x and 5x at 40K:
+// tests/bench/bench_wave.cpp wave/factor/*), so only tiny systems, where a
+// factorization takes about a millisecond either way, go simplicial.
+constexpr int kSupernodalMinSize = 1000;
+}  // namespace
+
 struct SparseSolver::Impl {
+  SparseSolverOptions options;
+  SparseBackend active = SparseBackend::Auto;  // Auto = not analysed yet
 #ifdef WAVEQUAD_HAVE_CHOLMOD
-  Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower> solver;
-#else
-  Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower> solver;
+  std::unique_ptr<Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower>> supernodal;
+  std::unique_ptr<Eigen::CholmodSimplicialLDLT<SparseMatrix, Eigen::Lower>> simplicial;
 #endif
-  bool analyzed = false;
+  std::unique_ptr<Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower>> ldlt;
+
+  template <class F>
+  decltype(auto) visit(F&& f) const {
+#ifdef WAVEQUAD_HAVE_CHOLMOD
+    if (supernodal) return f(*supernodal);
+    if (simplicial) return f(*simplicial);
+#endif
+    return f(*ldlt);
+  }
 };
 
-SparseSolver::SparseSolver() : impl_(std::make_unique<Impl>()) {}
+SparseSolver::SparseSolver() : SparseSolver(SparseSolverOptions{}) {}
+SparseSolver::SparseSolver(const SparseSolverOptions& options) : impl_(std::make_unique<Impl>()) {
+  impl_->options = options;
+}
 SparseSolver::~SparseSolver() = default;
 SparseSolver::SparseSolver(SparseSolver&&) noexcept = default;
 SparseSolver& SparseSolver::operator=(SparseSolver&&) noexcept = default;
 
+int SparseSolver::default_supernodal_min_size() { return kSupernodalMinSize; }
+
 void SparseSolver::analyze(const SparseMatrix& a) {
-  impl_->solver.analyzePattern(a);
-  impl_->analyzed = true;
+  Impl& m = *impl_;
+  SparseBackend want = m.options.backend;
+  if (want == SparseBackend::Auto) {
+    const int threshold =
+        m.options.supernodal_min_size > 0 ? m.options.supernodal_min_size : kSupernodalMinSize;
+    want = a.rows() >= threshold ? SparseBackend::CholmodSupernodal : SparseBackend::CholmodSimplicial;
+  }
+#ifndef WAVEQUAD_HAVE_CHOLMOD
+  want = SparseBackend::EigenLdlt;
+#endif
+#ifdef WAVEQUAD_HAVE_CHOLMOD
+  m.supernodal.reset();
+  m.simplicial.reset();
+#endif
+  m.ldlt.reset();
+  switch (want) {
+#ifdef WAVEQUAD_HAVE_CHOLMOD
+    case SparseBackend::CholmodSupernodal:
+      m.supernodal = std::make_unique<Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower>>();
+      m.supernodal->analyzePattern(a);
+      break;
+    case SparseBackend::CholmodSimplicial:
+      m.simplicial = std::make_unique<Eigen::CholmodSimplicialLDLT<SparseMatrix, Eigen::Lower>>();
+      m.simplicial->analyzePattern(a);
+      break;
+#endif
+    default:
+      want = SparseBackend::EigenLdlt;
+      m.ldlt = std::make_unique<Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower>>();
+      m.ldlt->analyzePattern(a);
+      break;
+  }
+  m.active = want;
 }
 
 void SparseSolver::factorize(const SparseMatrix& a, const std::string& what) {
-  if (!impl_->analyzed) analyze(a);
-  impl_->solver.factorize(a);
-  if (impl_->solver.info() != Eigen::Success)
+  if (impl_->active == SparseBackend::Auto) analyze(a);
+  const bool ok = impl_->visit([&](auto& s) {
+    s.factorize(a);
+    return s.info() == Eigen::Success;
+  });
+  if (!ok)
     throw NumericalFailure("sparse factorization failed for " + what + " (" +
                            std::to_string(a.rows()) + " unknowns): matrix not positive definite");
 }
 
 Eigen::VectorXd SparseSolver::solve(const Eigen::VectorXd& b) const {
-  Eigen::VectorXd x = impl_->solver.solve(b);
-  if (impl_->solver.info() != Eigen::Success) throw NumericalFailure("sparse solve failed");
-  return x;
+  if (impl_->active == SparseBackend::Auto) throw NumericalFailure("sparse solve before factorization");
+  return impl_->visit([&](auto& s) {
+    Eigen::VectorXd x = s.solve(b);
+    if (s.info() != Eigen::Success) throw NumericalFailure("sparse solve failed");
+    return x;
+  });
 }
 
 Eigen::MatrixXd SparseSolver::solve(const Eigen::MatrixXd& b) const {
-  Eigen::MatrixXd x = impl_->solver.solve(b);
-  if (impl_->solver.info() != Eigen::Success) throw NumericalFailure("sparse solve failed");
-  return x;
+  if (impl_->active == SparseBackend::Auto) throw NumericalFailure("sparse solve before factorization");
+  return impl_->visit([&](auto& s) {
+    Eigen::MatrixXd x = s.solve(b);
+    if (s.info() != Eigen::Success) throw NumericalFailure("sparse solve failed");
+    return x;
+  });
 }
 
 const char* SparseSolver::backend() {
@@ -54,6 +118,15 @@ const char* SparseSolver::backend() {
 #else
   return "eigen-ldlt";
 #endif
+}
+
+const char* SparseSolver::active_backend() const {
+  switch (impl_->active) {
+    case SparseBackend::CholmodSupernodal: return "cholmod-supernodal";
+    case SparseBackend::CholmodSimplicial: return "cholmod-simplicial";
+    case SparseBackend::EigenLdlt: return "eigen-ldlt";
+    default: return "";
+  }
 }
 
 Eigen::VectorXd solve_spd(const SparseMatrix& a, const Eigen::VectorXd& b, const std::string& what) {
