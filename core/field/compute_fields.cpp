@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -104,6 +105,14 @@ FieldResult compute_fields(Surface& surface, const wavequad::v1::Constraints& co
     for (auto e : m.edges()) {
       max_len[e.idx()] = std::min(r.sizes.mu(e.idx()), r.sizes.eta(e.idx())) / opt.samples_per_chart_side;
       too_long += m.calc_edge_length(e) > max_len[e.idx()];
+    }
+    {
+      std::vector<double> sorted = max_len;
+      std::sort(sorted.begin(), sorted.end());
+      ctx.log().debug("fields: round {} target {:.4g} x {:.4g}; edge bound min {:.4g} median {:.4g} max {:.4g}; "
+                      "{} of {} edges too long",
+                      round, opt.target_mu, opt.target_eta, sorted.front(), sorted[sorted.size() / 2],
+                      sorted.back(), too_long, sorted.size());
     }
     if (too_long == 0) break;
     ctx.progress(base + 0.9 * span, "refinement");

@@ -65,6 +65,12 @@ struct FieldOptions {
   // Smallest and largest chart size (unit frame) the output is clamped to.
   double min_chart_size = 1e-6;
   double max_chart_size = 1e6;
+  // The curl rows grow as 1/|T| under refinement: on a noisy cross field
+  // they would shrink the sizes round after round (bunny_decimated: a bound
+  // of 1/60 of the target, then more than 4M vertices). Chart sizes stay
+  // within this factor of the range spanned by the targets and the user's
+  // size constraints.
+  double max_size_deviation = 3.0;
 };
 
 // Sets options.target_mu/target_eta from constraints.targets (size, size_xy

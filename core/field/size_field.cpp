@@ -234,7 +234,18 @@ SizeField optimize_size_field(const TriMesh& m, const EdgeFrames& fr, const Size
   if (!x.allFinite()) throw NumericalFailure("fields: the size-field solve produced non-finite values");
 
   SizeField sf;
-  const double lo = std::log(opt.min_chart_size), hi = std::log(opt.max_chart_size);
+  double lo = std::log(opt.min_chart_size), hi = std::log(opt.max_chart_size);
+  if (opt.max_size_deviation > 0 && std::isfinite(opt.max_size_deviation)) {
+    double smallest = std::log(std::min(opt.target_mu, opt.target_eta));
+    double largest = std::log(std::max(opt.target_mu, opt.target_eta));
+    for (const EdgeLogTarget& t : prob.sizes) {
+      smallest = std::min(smallest, t.log_size);
+      largest = std::max(largest, t.log_size);
+    }
+    const double spread = std::log(std::max(1.0, opt.max_size_deviation));
+    lo = std::max(lo, smallest - spread);
+    hi = std::min(hi, largest + spread);
+  }
   sf.log_mu.resize(ne);
   sf.log_eta.resize(ne);
   for (int e = 0; e < ne; ++e)
