@@ -123,11 +123,49 @@ class Carrier {
     for (size_t v = 0; v < mesh_.n_vertices(); ++v)
       fields_.cross.vertex_angle[v] = tangent_angle(mesh_, fields_.tangents, static_cast<int>(v), cross_dir_[v]);
     EdgeFrames frames = compute_edge_frames(mesh_, fields_.tangents, fields_.cross.vertex_angle, fields_.features);
+    std::vector<uint8_t> kept(mesh_.n_edges(), 0);
     for (size_t e = 0; e < old_edges_; ++e)
       if (ends(static_cast<int>(e)) == old_ends_[e]) {
+        kept[e] = 1;
         frames.angle[e] = fields_.frames.angle[e];
         frames.matching[e] = fields_.frames.matching[e];
       }
+    // Sizes of the new and changed edges from the kept edges at their ends,
+    // through the matchings: along X_v the size is mu of e where kappa(v,e)
+    // is even, eta where it is odd; so anisotropy survives the split.
+    auto& sizes = fields_.sizes;
+    const size_t nv = mesh_.n_vertices();
+    std::vector<uint8_t> known = kept;
+    // Inside a refined region no old edge is left: spread inwards, ring by
+    // ring, from the edges already assigned.
+    for (bool changed = true; changed;) {
+      changed = false;
+      std::vector<double> along_x(nv, 0.0), along_y(nv, 0.0);
+      std::vector<int> count(nv, 0);
+      for (size_t e = 0; e < mesh_.n_edges(); ++e) {
+        if (!known[e]) continue;
+        const auto end = ends(static_cast<int>(e));
+        for (int side = 0; side < 2; ++side) {
+          const bool even = (frames.matching[e][side] & 1) == 0;
+          along_x[end[side]] += even ? sizes.log_mu[e] : sizes.log_eta[e];
+          along_y[end[side]] += even ? sizes.log_eta[e] : sizes.log_mu[e];
+          ++count[end[side]];
+        }
+      }
+      for (size_t e = 0; e < mesh_.n_edges(); ++e) {
+        if (known[e]) continue;
+        const auto end = ends(static_cast<int>(e));
+        const int side = count[end[0]] >= count[end[1]] ? 0 : 1;
+        const int v = end[side];
+        if (count[v] == 0) continue;
+        const bool even = (frames.matching[e][side] & 1) == 0;
+        const double x = along_x[v] / count[v], y = along_y[v] / count[v];
+        sizes.log_mu[e] = even ? x : y;
+        sizes.log_eta[e] = even ? y : x;
+        known[e] = 1;
+        changed = true;
+      }
+    }
     fields_.frames = std::move(frames);
   }
 
@@ -243,9 +281,10 @@ int refine_faces(Surface& surface, FieldResult& fields, WaveResult& wave, const 
     mesh.split_edge(eh, vh);
     ++split;
     carry.new_vertex(0.5 * (wave.f[a][0] + wave.f[b][0]), carry.cross_dir(a), feature, a);
-    // The split edge keeps its index as one half: both halves and the edges
-    // across get the parent's isotropic size; the new half is a feature
-    // where the parent was, the edges across are not.
+    // The split edge keeps its index as one half: until finish() carries the
+    // sizes through the matchings, both halves and the edges across hold the
+    // parent's isotropic size; the new half is a feature where the parent
+    // was, the edges across are not.
     fields.sizes.log_mu[e] = fields.sizes.log_eta[e] = log_size;
     const size_t first_new_edge = fields.sizes.log_mu.size();
     carry.new_edges(log_size, false);

@@ -38,15 +38,15 @@ struct NodeStarResult {
 // the input (new faces name their parent's input face), the features (new
 // edges and vertices are not features), the cross field (new vertices take
 // their face corner's direction, new edges get frames and matchings),
-// the sizes (new edges the mean of their face), the curvature, and the wave
+// the sizes (new edges take them from the old edges at their ends, through
+// the matchings, so anisotropy survives), the curvature, and the wave
 // (new vertices the mean cc of their face). Existing indices stay valid.
 NodeStarResult split_node_stars(Surface& surface, FieldResult& fields, WaveResult& wave,
                                 const NodeStarOptions& options, StageContext& ctx);
 
 // Splits every edge of `faces` once at its midpoint (each face into about
-// four), carrying the same data as split_node_stars; split edges and the new
-// edges get the mean of their parent's (isotropic) sizes, halves of a feature
-// edge stay feature edges. Where two diagonals leave a node side by side,
+// four), carrying the same data as split_node_stars; halves of a feature edge stay
+// feature edges. Where two diagonals leave a node side by side,
 // vertex-disjoint but adjacent, this opens a corridor between them. Returns
 // the number of edges split.
 int refine_faces(Surface& surface, FieldResult& fields, WaveResult& wave, const std::vector<int>& faces,

@@ -16,6 +16,20 @@ struct Square {
   WaveResult wave;
 };
 
+// Whether the frame X[e] of edge e runs along the x axis.
+bool frame_along_x(const TriMesh& m, const EdgeFrames& frames, int e) {
+  const auto eh = m.edge_handle(e);
+  const auto h = m.is_boundary(m.halfedge_handle(eh, 0)) ? m.halfedge_handle(eh, 1) : m.halfedge_handle(eh, 0);
+  const Eigen::Vector3d x = edge_frame_x(m, frames, e, m.face_handle(h).idx());
+  return std::abs(x[0]) > std::abs(x[1]);
+}
+
+void set_sizes_along_axes(Square& sq, int e) {
+  const bool along_x = frame_along_x(sq.surface.mesh, sq.fields.frames, e);
+  sq.fields.sizes.log_mu[e] = std::log(along_x ? 0.2 : 0.125);
+  sq.fields.sizes.log_eta[e] = std::log(along_x ? 0.125 : 0.2);
+}
+
 // The unit square, X = (1, 0), mu = 0.2, eta = 0.125, the exact standing wave.
 Square make_square() {
   Square sq;
@@ -28,8 +42,10 @@ Square make_square() {
     sq.fields.cross.vertex_angle[v] =
         tangent_angle(m, sq.fields.tangents, static_cast<int>(v), Eigen::Vector3d::UnitX());
   sq.fields.frames = compute_edge_frames(m, sq.fields.tangents, sq.fields.cross.vertex_angle, sq.fields.features);
-  sq.fields.sizes.log_mu.assign(m.n_edges(), std::log(0.2));
-  sq.fields.sizes.log_eta.assign(m.n_edges(), std::log(0.2));
+  // mu along X[e]: 0.2 where X[e] runs along x, 0.125 where it runs along y.
+  sq.fields.sizes.log_mu.resize(m.n_edges());
+  sq.fields.sizes.log_eta.resize(m.n_edges());
+  for (size_t e = 0; e < m.n_edges(); ++e) set_sizes_along_axes(sq, static_cast<int>(e));
   sq.wave = wave_from(m, [&](int v) {
     const auto p = m.point(m.vertex_handle(v));
     return standing(kPi * p[0] / 0.2, kPi * p[1] / 0.125);
@@ -85,12 +101,16 @@ TEST(NodeStars, SplitsEveryExtremumStarAndKeepsTheComplex) {
     EXPECT_EQ(sq.fields.frames.angle[e], frames_before.angle[e]) << "edge " << e;
     EXPECT_EQ(sq.fields.frames.matching[e], frames_before.matching[e]) << "edge " << e;
   }
-  // New edges carry the field: X[e] along x or y.
+  // New edges carry the field, X[e] along x or y, and the anisotropic sizes
+  // along it.
   for (size_t e = ne; e < m.n_edges(); ++e) {
     const auto eh = m.edge_handle(static_cast<int>(e));
     const int face = m.face_handle(m.halfedge_handle(eh, 0)).idx();
     const Eigen::Vector3d x = edge_frame_x(m, sq.fields.frames, static_cast<int>(e), face);
     EXPECT_NEAR(std::max(std::abs(x[0]), std::abs(x[1])), 1.0, 1e-9) << "edge " << e;
+    const bool along_x = std::abs(x[0]) > std::abs(x[1]);
+    EXPECT_NEAR(std::exp(sq.fields.sizes.log_mu[e]), along_x ? 0.2 : 0.125, 1e-12) << "edge " << e;
+    EXPECT_NEAR(std::exp(sq.fields.sizes.log_eta[e]), along_x ? 0.125 : 0.2, 1e-12) << "edge " << e;
   }
 
   // The same 40 charts, their nodes at the lattice points.
@@ -104,6 +124,48 @@ TEST(NodeStars, SplitsEveryExtremumStarAndKeepsTheComplex) {
     EXPECT_NEAR(p[0] / 0.2, std::round(p[0] / 0.2), 0.05) << p;
     EXPECT_NEAR(p[1] / 0.125, std::round(p[1] / 0.125), 0.05) << p;
   }
+}
+
+TEST(LocalRefinement, RefinedFacesKeepTheComplexTheSizesAndTheFeatures) {
+  Square sq = make_square();
+  const TriMesh& m = sq.surface.mesh;
+  const size_t nv = m.n_vertices(), ne = m.n_edges();
+  const PlCriticalCounts before = classify_pl_critical_points(m, cc_of(sq.wave));
+  size_t feature_edges_before = 0;
+  for (uint8_t f : sq.fields.features.edge_is_feature) feature_edges_before += f;
+  // The faces of the lower-left quarter, boundary included.
+  std::vector<int> faces;
+  for (auto fh : m.faces()) {
+    const auto c = m.calc_face_centroid(fh);
+    if (c[0] < 0.5 && c[1] < 0.5) faces.push_back(fh.idx());
+  }
+  const int split = refine_faces(sq.surface, sq.fields, sq.wave, faces, quiet_context());
+  EXPECT_GT(split, static_cast<int>(faces.size()));
+  EXPECT_EQ(m.n_vertices(), nv + split);
+  EXPECT_EQ(sq.wave.f.size(), m.n_vertices());
+  EXPECT_EQ(sq.surface.input_face_of.size(), m.n_faces());
+  const PlCriticalCounts after = classify_pl_critical_points(m, cc_of(sq.wave));
+  EXPECT_EQ(after.minima, before.minima);
+  EXPECT_EQ(after.maxima, before.maxima);
+  EXPECT_EQ(after.saddle_multiplicity, before.saddle_multiplicity);
+  // Boundary edges were split into feature halves, nothing else is a feature.
+  size_t feature_edges = 0;
+  for (size_t e = 0; e < m.n_edges(); ++e) {
+    const bool boundary = m.is_boundary(m.edge_handle(static_cast<int>(e)));
+    EXPECT_EQ(sq.fields.features.edge_is_feature[e] != 0, boundary) << "edge " << e;
+    feature_edges += sq.fields.features.edge_is_feature[e];
+  }
+  EXPECT_GT(feature_edges, feature_edges_before);
+  for (size_t e = ne; e < m.n_edges(); ++e) {
+    const bool along_x = frame_along_x(m, sq.fields.frames, static_cast<int>(e));
+    EXPECT_NEAR(std::exp(sq.fields.sizes.log_mu[e]), along_x ? 0.2 : 0.125, 1e-12) << "edge " << e;
+  }
+  QuasiDualComplex q = build_quasi_dual(sq.surface, sq.fields, sq.wave, MscOptions{}, quiet_context());
+  expect_consistent(m, q);
+  EXPECT_TRUE(q.invalid_regions.empty()) << (q.invalid_reasons.empty() ? "" : q.invalid_reasons[0]);
+  EXPECT_EQ(q.charts.size(), 40u);
+  EXPECT_THROW(refine_faces(sq.surface, sq.fields, sq.wave, {static_cast<int>(m.n_faces())}, quiet_context()),
+               InvalidInput);
 }
 
 TEST(NodeStars, ZeroRoundsChangeNothingAndMismatchedInputIsRefused) {
