@@ -13,6 +13,10 @@ cmake --build "$BUILD" -j "$JOBS"
 # SUCCEED on fandisk.
 NEEDS_REAL_QUADS='ScaleOut\.|PipelineJobs\.|CliRemote\.SubmitWritesWhatRemeshWritesInProcess|ServerBinary\.SigtermDrains|ServerBinary\.PastTheGracePeriod'
 ctest --test-dir "$BUILD" -j "$JOBS" --output-on-failure --timeout 900 -LE acceptance -E "$NEEDS_REAL_QUADS"
+# The acceptance cases that pass today; the rest of the label waits on the
+# chart stage.
+ACCEPTANCE_PASSING='/torus_2000$|/torus_5000$'
+ctest --test-dir "$BUILD" -j "$JOBS" --output-on-failure --timeout 900 -L acceptance -R "$ACCEPTANCE_PASSING"
 
 if [[ -x tests/fuzz/run.sh ]]; then
   tests/fuzz/run.sh
