@@ -9,31 +9,15 @@
 #include <filesystem>
 #include <fstream>
 
+#include "cli_run.h"
 #include "core/mesh/io.h"
 
 namespace {
 
-const std::string kBinary = WAVEQUAD_BINARY_DIR "/client/wavequad";
-const std::string kData = WAVEQUAD_TEST_DATA;
+using wq::test::CliRun;
+using wq::test::kData;
+using wq::test::run;
 const std::string kShared = WAVEQUAD_SHARED_MESHES;
-
-struct CliRun {
-  int code = -1;
-  std::string out;  // stdout
-};
-
-CliRun run(const std::string& args) {
-  CliRun r;
-  const std::string cmd = kBinary + " " + args + " 2>/dev/null";
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int st = pclose(p);
-  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
 
 std::string tmp(const std::string& name) { return ::testing::TempDir() + "/wq_cli_" + name; }
 
