@@ -130,38 +130,44 @@ class Carrier {
         frames.angle[e] = fields_.frames.angle[e];
         frames.matching[e] = fields_.frames.matching[e];
       }
-    // Sizes of the new and changed edges from the kept edges at their ends,
-    // through the matchings: along X_v the size is mu of e where kappa(v,e)
-    // is even, eta where it is odd; so anisotropy survives the split.
-    auto& sizes = fields_.sizes;
-    const size_t nv = mesh_.n_vertices();
-    std::vector<uint8_t> known = kept;
+    // Sizes of the new and changed edges from the metric of the kept edges
+    // at their ends, X X^T / mu^2 + Y Y^T / eta^2 in 3D, so neither the
+    // frame representatives nor the matchings enter and anisotropy survives.
     // Inside a refined region no old edge is left: spread inwards, ring by
     // ring, from the edges already assigned.
+    auto& sizes = fields_.sizes;
+    const size_t nv = mesh_.n_vertices(), ne = mesh_.n_edges();
+    auto frame = [&](int e, Eigen::Vector3d& x, Eigen::Vector3d& y) {
+      const auto eh = mesh_.edge_handle(e);
+      auto h = mesh_.halfedge_handle(eh, 0);
+      if (mesh_.is_boundary(h)) h = mesh_.halfedge_handle(eh, 1);
+      const auto fh = mesh_.face_handle(h);
+      x = edge_frame_x(mesh_, frames, e, fh.idx());
+      y = face_normal(mesh_, fh).cross(x);
+    };
+    std::vector<uint8_t> known = kept;
     for (bool changed = true; changed;) {
       changed = false;
-      std::vector<double> along_x(nv, 0.0), along_y(nv, 0.0);
+      std::vector<Eigen::Matrix3d> metric(nv, Eigen::Matrix3d::Zero());
       std::vector<int> count(nv, 0);
-      for (size_t e = 0; e < mesh_.n_edges(); ++e) {
+      for (size_t e = 0; e < ne; ++e) {
         if (!known[e]) continue;
-        const auto end = ends(static_cast<int>(e));
-        for (int side = 0; side < 2; ++side) {
-          const bool even = (frames.matching[e][side] & 1) == 0;
-          along_x[end[side]] += even ? sizes.log_mu[e] : sizes.log_eta[e];
-          along_y[end[side]] += even ? sizes.log_eta[e] : sizes.log_mu[e];
-          ++count[end[side]];
-        }
+        Eigen::Vector3d x, y;
+        frame(static_cast<int>(e), x, y);
+        const Eigen::Matrix3d m = x * x.transpose() * std::exp(-2 * sizes.log_mu[e]) +
+                                  y * y.transpose() * std::exp(-2 * sizes.log_eta[e]);
+        for (int v : ends(static_cast<int>(e))) metric[v] += m, ++count[v];
       }
-      for (size_t e = 0; e < mesh_.n_edges(); ++e) {
+      for (size_t e = 0; e < ne; ++e) {
         if (known[e]) continue;
         const auto end = ends(static_cast<int>(e));
-        const int side = count[end[0]] >= count[end[1]] ? 0 : 1;
-        const int v = end[side];
+        const int v = count[end[0]] >= count[end[1]] ? end[0] : end[1];
         if (count[v] == 0) continue;
-        const bool even = (frames.matching[e][side] & 1) == 0;
-        const double x = along_x[v] / count[v], y = along_y[v] / count[v];
-        sizes.log_mu[e] = even ? x : y;
-        sizes.log_eta[e] = even ? y : x;
+        Eigen::Vector3d x, y;
+        frame(static_cast<int>(e), x, y);
+        const Eigen::Matrix3d m = metric[v] / count[v];
+        sizes.log_mu[e] = -0.5 * std::log(x.dot(m * x));
+        sizes.log_eta[e] = -0.5 * std::log(y.dot(m * y));
         known[e] = 1;
         changed = true;
       }

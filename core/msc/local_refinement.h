@@ -38,8 +38,8 @@ struct NodeStarResult {
 // the input (new faces name their parent's input face), the features (new
 // edges and vertices are not features), the cross field (new vertices take
 // their face corner's direction, new edges get frames and matchings),
-// the sizes (new edges take them from the old edges at their ends, through
-// the matchings, so anisotropy survives), the curvature, and the wave
+// the sizes (new edges read them from the size metric of the old edges at
+// their ends, so anisotropy survives), the curvature, and the wave
 // (new vertices the mean cc of their face). Existing indices stay valid.
 NodeStarResult split_node_stars(Surface& surface, FieldResult& fields, WaveResult& wave,
                                 const NodeStarOptions& options, StageContext& ctx);

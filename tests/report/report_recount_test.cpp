@@ -346,9 +346,9 @@ TEST(ReportRecount, EdgeLengthRatioFitError) {
     }
   }
   ASSERT_GT(sx, 0) << "no edge of the size field carries the requested 0.2 x 0.125";
-  // Most of the field is the request itself; msc's node-star splits give
-  // their new edges an isotropic size (core/msc/node_stars.cpp), the rest.
-  EXPECT_GT(edges_as_requested, edge_visits / 2);
+  // The whole field is the request, on the edges the msc's local refinement
+  // added too (core/msc/local_refinement.cpp carries the size metric).
+  EXPECT_EQ(edges_as_requested, edge_visits);
   std::cerr << "size field as requested on " << edges_as_requested << " of " << edge_visits
             << " face edges\n";
   auto size_along = [](const Eigen::Matrix3d& M, const Eigen::Vector3d& d) {
