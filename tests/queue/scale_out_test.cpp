@@ -116,7 +116,7 @@ TEST_F(ScaleOut, AJobWhoseWorkerIsKilledMidRunCompletesOnTheOtherOnce) {
   std::vector<ServerProcess*> workers = {&worker("worker-1"), &worker("worker-2")};
   auto stub = a.stub();
   Job job;
-  ASSERT_TRUE(create_job(*stub, shared_mesh_draco("fandisk.off"), &job).ok());
+  ASSERT_TRUE(create_job(*stub, shared_mesh_draco("torus.obj"), &job).ok());
   RedisClient c(redis_.endpoint());
   // Kill whichever worker runs it, as soon as it runs.
   ServerProcess* victim = nullptr;

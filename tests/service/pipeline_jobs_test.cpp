@@ -83,11 +83,11 @@ void expect_pipeline_order(const std::vector<std::string>& stages) {
     EXPECT_NE(std::find(stages.begin(), stages.end(), s), stages.end()) << "no progress for stage " << s;
 }
 
-TEST(PipelineJobs, FandiskResultEqualsInProcessRemeshAndWatchersAgree) {
+TEST(PipelineJobs, TorusResultEqualsInProcessRemeshAndWatchersAgree) {
   auto o = loopback_options();
   o.workers = 2;
   TestServer s(o);
-  v1::CreateJobRequest cr = create_request(draco_of("fandisk.off"));
+  v1::CreateJobRequest cr = create_request(draco_of("torus.obj"));
   v1::Job job;
   auto ctx = context();
   ASSERT_TRUE(s.stub->CreateJob(ctx.get(), cr, &job).ok());
@@ -108,7 +108,7 @@ TEST(PipelineJobs, FandiskResultEqualsInProcessRemeshAndWatchersAgree) {
     }
     second = watch_all(*s.stub, job.name(), false, &st2);
   });
-  InProcess local = remesh_in_process("fandisk.off", cr.request());
+  InProcess local = remesh_in_process("torus.obj", cr.request());
   a.join();
   b.join();
   if (!local.out) GTEST_SKIP() << local.skip;
