@@ -15,8 +15,9 @@ NEEDS_REAL_QUADS='ScaleOut\.|PipelineJobs\.|CliRemote\.SubmitWritesWhatRemeshWri
 ctest --test-dir "$BUILD" -j "$JOBS" --output-on-failure --timeout 900 -LE acceptance -E "$NEEDS_REAL_QUADS"
 # The acceptance cases that pass today; the rest of the label waits on the
 # chart stage.
-ACCEPTANCE_PASSING='/torus_2000$|/torus_5000$'
-ctest --test-dir "$BUILD" -j "$JOBS" --output-on-failure --timeout 900 -L acceptance -R "$ACCEPTANCE_PASSING"
+ACCEPTANCE_PASSING='/torus_2000 |/torus_5000 '
+ctest --test-dir "$BUILD" -j "$JOBS" --output-on-failure --timeout 900 --no-tests=error -L acceptance \
+  -R "$ACCEPTANCE_PASSING"
 
 if [[ -x tests/fuzz/run.sh ]]; then
   tests/fuzz/run.sh

@@ -97,6 +97,9 @@ struct Case {
   int quads;
 };
 
+// Stable test names for ctest (the default printer shows the object's bytes).
+void PrintTo(const Case& c, std::ostream* os) { *os << c.file << " at " << c.quads << " quads"; }
+
 std::string case_name(const testing::TestParamInfo<Case>& info) {
   std::string n = info.param.file.substr(0, info.param.file.find('.'));
   for (char& c : n)
