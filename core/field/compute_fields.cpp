@@ -106,7 +106,7 @@ FieldResult compute_fields(Surface& surface, const wavequad::v1::Constraints& co
       max_len[e.idx()] = std::min(r.sizes.mu(e.idx()), r.sizes.eta(e.idx())) / opt.samples_per_chart_side;
       too_long += m.calc_edge_length(e) > max_len[e.idx()];
     }
-    {
+    if (ctx.log().should_log(spdlog::level::debug)) {  // the sort is for the log only
       std::vector<double> sorted = max_len;
       std::sort(sorted.begin(), sorted.end());
       ctx.log().debug("fields: round {} target {:.4g} x {:.4g}; edge bound min {:.4g} median {:.4g} max {:.4g}; "

@@ -134,7 +134,7 @@ class Carrier {
     // at their ends, X X^T / mu^2 + Y Y^T / eta^2 in 3D, so neither the
     // frame representatives nor the matchings enter and anisotropy survives.
     // Inside a refined region no old edge is left: spread inwards, ring by
-    // ring, from the edges already assigned.
+    // ring, adding each ring's metric once.
     auto& sizes = fields_.sizes;
     const size_t nv = mesh_.n_vertices(), ne = mesh_.n_edges();
     auto frame = [&](int e, Eigen::Vector3d& x, Eigen::Vector3d& y) {
@@ -145,32 +145,42 @@ class Carrier {
       x = edge_frame_x(mesh_, frames, e, fh.idx());
       y = face_normal(mesh_, fh).cross(x);
     };
-    std::vector<uint8_t> known = kept;
-    for (bool changed = true; changed;) {
-      changed = false;
-      std::vector<Eigen::Matrix3d> metric(nv, Eigen::Matrix3d::Zero());
-      std::vector<int> count(nv, 0);
-      for (size_t e = 0; e < ne; ++e) {
-        if (!known[e]) continue;
-        Eigen::Vector3d x, y;
-        frame(static_cast<int>(e), x, y);
-        const Eigen::Matrix3d m = x * x.transpose() * std::exp(-2 * sizes.log_mu[e]) +
-                                  y * y.transpose() * std::exp(-2 * sizes.log_eta[e]);
-        for (int v : ends(static_cast<int>(e))) metric[v] += m, ++count[v];
-      }
-      for (size_t e = 0; e < ne; ++e) {
-        if (known[e]) continue;
-        const auto end = ends(static_cast<int>(e));
+    std::vector<Eigen::Matrix3d> metric(nv, Eigen::Matrix3d::Zero());
+    std::vector<int> count(nv, 0);
+    auto add_metric = [&](int e) {
+      Eigen::Vector3d x, y;
+      frame(e, x, y);
+      const Eigen::Matrix3d m = x * x.transpose() * std::exp(-2 * sizes.log_mu[e]) +
+                                y * y.transpose() * std::exp(-2 * sizes.log_eta[e]);
+      for (int v : ends(e)) metric[v] += m, ++count[v];
+    };
+    std::vector<int> unknown;
+    for (size_t e = 0; e < ne; ++e) {
+      if (kept[e])
+        add_metric(static_cast<int>(e));
+      else
+        unknown.push_back(static_cast<int>(e));
+    }
+    // Each ring reads the metric of the rings before it only.
+    while (!unknown.empty()) {
+      std::vector<int> assigned, left;
+      for (int e : unknown) {
+        const auto end = ends(e);
         const int v = count[end[0]] >= count[end[1]] ? end[0] : end[1];
-        if (count[v] == 0) continue;
+        if (count[v] == 0) {
+          left.push_back(e);
+          continue;
+        }
         Eigen::Vector3d x, y;
-        frame(static_cast<int>(e), x, y);
+        frame(e, x, y);
         const Eigen::Matrix3d m = metric[v] / count[v];
         sizes.log_mu[e] = -0.5 * std::log(x.dot(m * x));
         sizes.log_eta[e] = -0.5 * std::log(y.dot(m * y));
-        known[e] = 1;
-        changed = true;
+        assigned.push_back(e);
       }
+      if (assigned.empty()) break;  // a component without kept edges keeps its parent sizes
+      for (int e : assigned) add_metric(e);
+      unknown.swap(left);
     }
     fields_.frames = std::move(frames);
   }
