@@ -290,10 +290,10 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
     t.done();
   }
   // 6. quads
+  QuadOptions qopt = popt.quads;  // the quads stage and the report read the same
+  qopt.subdivision = s;
   {
     StageTimer t(ctx, report, "quads");
-    QuadOptions qopt = popt.quads;
-    qopt.subdivision = s;
     art.quads = extract_quads(surface, art.fields, art.param, qopt, ctx);
     t.figure("quads", art.quads.mesh.n_faces());
     t.figure("vertices", art.quads.mesh.n_vertices());
@@ -304,8 +304,6 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
   // stage results, so every caller (CLI, service) gets the same report.
   {
     StageTimer t(ctx, report, "report");
-    QuadOptions qopt = popt.quads;
-    qopt.subdivision = s;
     ReportInputs in;
     in.findings = &art.findings;
     in.surface = &surface;

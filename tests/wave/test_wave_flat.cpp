@@ -12,10 +12,13 @@
 #include "core/common/errors.h"
 #include "core/wave/wave.h"
 #include "wave/flat_fields.h"
+#include "wave/wave_expect.h"
 
 namespace wq {
 namespace {
 
+using test::expect_constraints_exact;
+using test::expect_monotone;
 using test::FlatCase;
 
 constexpr double kMu = 0.2, kEta = 0.125;
@@ -36,27 +39,6 @@ double max_error_up_to_sign(const FlatCase& c, const WaveResult& r, F expected) 
   return std::min(plus, minus);
 }
 
-void expect_monotone(const WaveResult& r) {
-  ASSERT_FALSE(r.energy_history.empty());
-  for (size_t k = 1; k < r.energy_history.size(); ++k)
-    EXPECT_LT(r.energy_history[k], r.energy_history[k - 1]) << "accepted step " << k;
-}
-
-void expect_constraints_exact(const WaveProblem& p, const WaveResult& r) {
-  int features = 0, corners = 0;
-  for (int v = 0; v < p.num_vertices; ++v) {
-    if (p.kind[v] == WaveVertexKind::Free) continue;
-    if (p.kind[v] == WaveVertexKind::Corner) {
-      ++corners;
-      EXPECT_EQ(r.f[v][1], 0.0) << "corner " << v;
-      EXPECT_EQ(r.f[v][2], 0.0) << "corner " << v;
-    } else {
-      ++features;
-    }
-    EXPECT_EQ(r.f[v][3], 0.0) << "vertex " << v;
-  }
-  EXPECT_GT(features + corners, 0);
-}
 
 TEST(WaveFlat, SquareRecoversTheStandingWave) {
   FlatCase c = test::make_flat_square(100, 0.0, kMu, kEta);
@@ -71,7 +53,10 @@ TEST(WaveFlat, SquareRecoversTheStandingWave) {
   EXPECT_LT(r.energy(), 1e-12);
   EXPECT_LT(r.iterations, 20);
   expect_monotone(r);
-  expect_constraints_exact(p, r);
+  {
+    const auto n = expect_constraints_exact(p, r);
+    EXPECT_GT(n.features + n.corners, 0);
+  }
   // Features along X and along Y are told apart by the matchings.
   int along_x = 0, along_y = 0;
   for (auto k : p.kind) {
@@ -181,7 +166,10 @@ TEST(WaveFlat, LShapeKeepsFeaturesAndHasExtremaAtAllCorners) {
   const WaveProblem p = make_wave_problem(c.mesh, c.fields);
   StageContext ctx;
   const WaveResult r = solve_wave(p, WaveOptions{}, ctx);
-  expect_constraints_exact(p, r);
+  {
+    const auto n = expect_constraints_exact(p, r);
+    EXPECT_GT(n.features + n.corners, 0);
+  }
   int corners = 0;
   for (int v = 0; v < p.num_vertices; ++v) {
     if (p.kind[v] != WaveVertexKind::Corner) continue;
@@ -208,7 +196,10 @@ TEST(WaveFlat, SeedInitializationReachesTheSameWave) {
   seeded.init = WaveInit::Seed;
   const WaveResult seed = solve_wave(p, seeded, ctx);
   expect_monotone(seed);
-  expect_constraints_exact(p, seed);
+  {
+    const auto n = expect_constraints_exact(p, seed);
+    EXPECT_GT(n.features + n.corners, 0);
+  }
   std::printf("seed init: %d iterations (%d accepted), E = %.3e, stop: %s; linear: %d iterations\n",
               seed.iterations, seed.accepted_steps, seed.energy(), seed.stop_reason.c_str(),
               linear.iterations);
@@ -227,7 +218,10 @@ TEST(WaveFlat, PgpInitializationReachesTheSameWave) {
   EXPECT_LT(r.energy(), 1e-12);
   EXPECT_LT(r.iterations, 20);
   EXPECT_LT(max_error_up_to_sign(c, r, expected_square), 1e-6);
-  expect_constraints_exact(p, r);
+  {
+    const auto n = expect_constraints_exact(p, r);
+    EXPECT_GT(n.features + n.corners, 0);
+  }
 }
 
 TEST(WaveFlat, DirectResidualNoLargerThanIndirect) {

@@ -15,9 +15,13 @@
 #include "core/mesh/validate.h"
 #include "core/wave/wave.h"
 #include "wave/flat_fields.h"
+#include "wave/wave_expect.h"
 
 namespace wq {
 namespace {
+
+using test::expect_constraints_exact;
+using test::expect_monotone;
 
 struct MeshCase {
   Surface surface;
@@ -41,31 +45,14 @@ const MeshCase& mesh_case(const std::string& file) {
   return *slot;
 }
 
-void expect_monotone(const WaveResult& r) {
-  ASSERT_FALSE(r.energy_history.empty());
-  for (size_t k = 1; k < r.energy_history.size(); ++k)
-    EXPECT_LT(r.energy_history[k], r.energy_history[k - 1]) << "accepted step " << k;
-}
-
 TEST(WaveMeshes, FandiskConstraintsHoldExactlyAndEnergyDecreases) {
   const MeshCase& c = mesh_case("fandisk.off");
   const WaveProblem p = make_wave_problem(c.surface.mesh, c.fields);
   StageContext ctx;
   const WaveResult r = solve_wave(p, WaveOptions{}, ctx);
-  int features = 0, corners = 0;
-  for (int v = 0; v < p.num_vertices; ++v) {
-    if (p.kind[v] == WaveVertexKind::Free) continue;
-    EXPECT_EQ(r.f[v][3], 0.0) << "feature vertex " << v;
-    if (p.kind[v] == WaveVertexKind::Corner) {
-      ++corners;
-      EXPECT_EQ(r.f[v][1], 0.0) << "corner " << v;
-      EXPECT_EQ(r.f[v][2], 0.0) << "corner " << v;
-    } else {
-      ++features;
-    }
-  }
-  EXPECT_GT(features, 100);
-  EXPECT_GT(corners, 4);
+  const auto n = expect_constraints_exact(p, r);
+  EXPECT_GT(n.features, 100);
+  EXPECT_GT(n.corners, 4);
   expect_monotone(r);
   EXPECT_GT(r.accepted_steps, 0);
   EXPECT_LT(r.energy(), r.init_energy);
@@ -78,7 +65,7 @@ TEST(WaveMeshes, FandiskConstraintsHoldExactlyAndEnergyDecreases) {
   }
   std::printf("fandisk: %d vertices, %d features, %d corners; %d inverse + %d LM iterations (%s); "
               "E init %.4g -> %.4g (edge %.4g norm %.4g rank %.4g); |f| within 10%% of 1: %.2f%%\n",
-              p.num_vertices, features, corners, r.init_iterations, r.iterations,
+              p.num_vertices, n.features, n.corners, r.init_iterations, r.iterations,
               r.stop_reason.c_str(), r.init_energy, r.energy(), r.edge_energy, r.norm_energy,
               r.rank_energy, 100.0 * unit / p.num_vertices);
   EXPECT_GT(unit, 0.99 * p.num_vertices);
