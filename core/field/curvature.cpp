@@ -1,7 +1,10 @@
 #include "core/field/curvature.h"
 
+#include <string>
+
 #include <Eigen/Eigenvalues>
 
+#include "core/common/errors.h"
 #include "core/field/geometry.h"
 #include "core/field/tangent_space.h"
 
@@ -12,14 +15,10 @@ double normal_curvature(const CurvatureField& k, int v, double a) {
   return k.k_max[v] * c * c + k.k_min[v] * (1 - c * c);
 }
 
-CurvatureField compute_curvature(const TriMesh& m, const TangentSpaces& ts, const FieldOptions& opt,
-                                 const std::vector<uint8_t>& skip_edges) {
+std::vector<Eigen::Matrix3d> curvature_tensors(const TriMesh& m, const FieldOptions& opt,
+                                               const std::vector<uint8_t>& skip_edges) {
   const int nv = static_cast<int>(m.n_vertices());
-  CurvatureField k;
-  k.k_max.assign(nv, 0.0);
-  k.k_min.assign(nv, 0.0);
-  k.max_dir_angle.assign(nv, 0.0);
-  k.confidence.assign(nv, 0.0);
+  std::vector<Eigen::Matrix3d> out(nv, Eigen::Matrix3d::Zero());
 
   // Per edge: beta |e| e e^T (signed dihedral angle, positive when convex).
   std::vector<Eigen::Matrix3d> edge_tensor(m.n_edges(), Eigen::Matrix3d::Zero());
@@ -39,11 +38,10 @@ CurvatureField compute_curvature(const TriMesh& m, const TangentSpaces& ts, cons
   }
   std::vector<double> face_areas(m.n_faces());
   for (auto f : m.faces()) face_areas[f.idx()] = face_area(m, f);
-  const auto normals = vertex_normals(m);
 
   // k-ring gathering with stamps, so each vertex costs its neighbourhood only.
-  std::vector<int> vstamp(nv, -1), estamp(m.n_edges(), -1), fstamp(m.n_faces(), -1);
-  std::vector<int> ring, next;
+  std::vector<int> vstamp(nv, -1), fstamp(m.n_faces(), -1);
+  std::vector<int> ring;
   for (int v = 0; v < nv; ++v) {
     auto vh = TriMesh::VertexHandle(v);
     if (m.is_isolated(vh)) continue;
@@ -60,28 +58,56 @@ CurvatureField compute_curvature(const TriMesh& m, const TangentSpaces& ts, cons
           }
       begin = end;
     }
+    // B_v is the faces with all three corners in the ring; each face takes
+    // half the bending of each of its edges, so an edge counts once inside
+    // B_v and half on its rim (|e cap B_v|). Counting rim edges whole made
+    // k_max on a cylinder 17% too large.
     Eigen::Matrix3d c = Eigen::Matrix3d::Zero();
     double area = 0;
     for (int u : ring)
       for (auto h : m.voh_range(TriMesh::VertexHandle(u))) {
-        int w = m.to_vertex_handle(h).idx();
-        if (vstamp[w] != v) continue;
-        int e = m.edge_handle(h).idx();
-        if (estamp[e] != v) {
-          estamp[e] = v;
-          c += edge_tensor[e];
-        }
-        if (!m.is_boundary(h)) {
-          auto f = m.face_handle(h);
-          int x = m.to_vertex_handle(m.next_halfedge_handle(h)).idx();
-          if (vstamp[x] == v && fstamp[f.idx()] != v) {
-            fstamp[f.idx()] = v;
-            area += face_areas[f.idx()];
-          }
-        }
+        if (m.is_boundary(h)) continue;
+        auto f = m.face_handle(h);
+        if (fstamp[f.idx()] == v) continue;
+        auto n = m.next_halfedge_handle(h);
+        if (vstamp[m.to_vertex_handle(h).idx()] != v || vstamp[m.to_vertex_handle(n).idx()] != v)
+          continue;
+        fstamp[f.idx()] = v;
+        area += face_areas[f.idx()];
+        for (auto fh : m.fh_range(f)) c += 0.5 * edge_tensor[m.edge_handle(fh).idx()];
       }
-    if (area <= 0) continue;
-    c /= area;
+    if (area > 0) out[v] = c / area;
+  }
+  return out;
+}
+
+void carry_tensors(std::vector<Eigen::Matrix3d>& tensors,
+                   const std::vector<std::array<int, 2>>& split_ends) {
+  for (const auto& ends : split_ends) {
+    const int n = static_cast<int>(tensors.size());
+    if (ends[0] < 0 || ends[0] >= n || ends[1] < 0 || ends[1] >= n)
+      throw InvalidInput("carry_tensors: a split edge names a vertex without a tensor");
+    tensors.push_back(0.5 * (tensors[ends[0]] + tensors[ends[1]]));
+  }
+}
+
+CurvatureField curvature_from_tensors(const TriMesh& m, const TangentSpaces& ts,
+                                      const std::vector<Eigen::Matrix3d>& tensors,
+                                      const FieldOptions& opt) {
+  const int nv = static_cast<int>(m.n_vertices());
+  if (tensors.size() != static_cast<size_t>(nv))
+    throw InvalidInput("curvature: " + std::to_string(tensors.size()) + " tensors for " +
+                        std::to_string(nv) + " vertices");
+  CurvatureField k;
+  k.k_max.assign(nv, 0.0);
+  k.k_min.assign(nv, 0.0);
+  k.max_dir_angle.assign(nv, 0.0);
+  k.confidence.assign(nv, 0.0);
+  const auto normals = vertex_normals(m);
+  for (int v = 0; v < nv; ++v) {
+    auto vh = TriMesh::VertexHandle(v);
+    if (m.is_isolated(vh)) continue;
+    const Eigen::Matrix3d& c = tensors[v];
     // Restrict to the tangent plane of the vertex normal.
     const Eigen::Vector3d n = normals[v];
     Eigen::Vector3d t1 = halfedge_vector(m, m.halfedge_handle(vh));
@@ -105,6 +131,11 @@ CurvatureField compute_curvature(const TriMesh& m, const TangentSpaces& ts, cons
                       (std::abs(lam[0]) + std::abs(lam[1]) + opt.curvature_confidence_eps);
   }
   return k;
+}
+
+CurvatureField compute_curvature(const TriMesh& m, const TangentSpaces& ts, const FieldOptions& opt,
+                                 const std::vector<uint8_t>& skip_edges) {
+  return curvature_from_tensors(m, ts, curvature_tensors(m, opt, skip_edges), opt);
 }
 
 }  // namespace wq

@@ -1,12 +1,39 @@
 #pragma once
 // Principal curvatures and directions from the normal-cycle tensor
 // (Cohen-Steiner & Morvan 2003; ALGORITHM.md §3.1).
+#include <array>
+#include <vector>
+
+#include <Eigen/Core>
+
 #include "core/field/fields.h"
 
 namespace wq {
 
-// Edges flagged in skip_edges (features: creases, not curvature of the
-// smooth patches they bound) do not contribute.
+// Per vertex the normal-cycle tensor C_v (ambient, divided by |B_v|) over the
+// options.curvature_rings-ring; zero where the ring has no area. Edges
+// flagged in skip_edges do not contribute.
+std::vector<Eigen::Matrix3d> curvature_tensors(const TriMesh& mesh, const FieldOptions& options,
+                                               const std::vector<uint8_t>& skip_edges = {});
+
+// Principal curvatures and directions of the given tensors (one per vertex)
+// in each vertex's tangent plane.
+CurvatureField curvature_from_tensors(const TriMesh& mesh, const TangentSpaces& tangents,
+                                      const std::vector<Eigen::Matrix3d>& tensors,
+                                      const FieldOptions& options);
+
+// Extends tensors (one per old vertex) to the vertices refinement added, in
+// index order, each the mean of the endpoints of the edge it split
+// (RefineResult::split_ends). Refinement only subdivides the flat faces of
+// the input, so a k-ring on the refined mesh sees a smaller and smaller piece
+// of the surface and its tensor turns to noise (one crease edge in the ring:
+// confidence 1 along it); the tensor of the input mesh, carried, keeps the
+// curvature the same at every refinement.
+void carry_tensors(std::vector<Eigen::Matrix3d>& tensors,
+                   const std::vector<std::array<int, 2>>& split_ends);
+
+// Both of the above on one mesh. Edges flagged in skip_edges (features:
+// creases, not curvature of the smooth patches they bound) do not contribute.
 CurvatureField compute_curvature(const TriMesh& mesh, const TangentSpaces& tangents,
                                  const FieldOptions& options,
                                  const std::vector<uint8_t>& skip_edges = {});

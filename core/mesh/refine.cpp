@@ -86,6 +86,7 @@ RefineResult refine_to_lengths(Surface& s, std::vector<double>& max_length,
     OpenMesh::Vec3d mid = 0.5 * (m.point(v0) + m.point(v1));
     auto vm = m.split(e, mid);
     ++result.split_edges;
+    result.split_ends.push_back({v0.idx(), v1.idx()});
 
     max_length.resize(m.n_edges(), INFINITY);
     edge_flag.resize(m.n_edges(), 0);

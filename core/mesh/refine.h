@@ -2,6 +2,7 @@
 // Refinement to a length bound (ALGORITHM.md §1.4, the paper's §8
 // limitation): split-only, so the surface is kept exactly, then
 // Delaunay flips inside flat parts for triangle quality.
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -20,6 +21,10 @@ struct RefineOptions {
 struct RefineResult {
   int split_edges = 0;
   int flipped_edges = 0;
+  // Per vertex added, in index order (the first is the old vertex count):
+  // the endpoints of the edge it split, so per-vertex data can be carried
+  // by midpoint interpolation.
+  std::vector<std::array<int, 2>> split_ends;
 };
 
 // Splits every edge e longer than max_length[e] at its midpoint, relatively
