@@ -77,6 +77,10 @@ FieldResult compute_fields(Surface& surface, const wavequad::v1::Constraints& co
   std::vector<uint8_t> forced_corner(m.n_vertices(), 0);
   for (int v : rc.features.forced_corners) forced_corner[v] = 1;
 
+  // Curvature and the alignment weight come from the mesh as given and are
+  // carried through refinement, so the field does not depend on it.
+  std::vector<Eigen::Matrix3d> tensors = curvature_tensors(m, opt, r.features.edge_is_feature);
+  const double stiffness = cross_field_stiffness(m);
   const int max_rounds = opt.refine ? std::max(0, opt.max_refinement_rounds) : 0;
   for (int round = 0;; ++round) {
     const double base = static_cast<double>(round) / (max_rounds + 1);
@@ -87,11 +91,12 @@ FieldResult compute_fields(Surface& surface, const wavequad::v1::Constraints& co
       finish_features(m, r.tangents, forced_corner, opt, r.features);
     }
     ctx.progress(base, "curvature");
-    r.curvature = compute_curvature(m, r.tangents, opt, r.features.edge_is_feature);
+    r.curvature = curvature_from_tensors(m, r.tangents, tensors, opt);
     ctx.check_cancelled();
     ctx.progress(base + 0.2 * span, "cross field");
     auto strokes = stroke_targets(rc.strokes, surface, r.tangents, opt.stroke_max_distance);
-    r.cross = compute_cross_field(m, r.tangents, r.features, r.curvature, strokes, opt, ctx);
+    r.cross =
+        compute_cross_field(m, r.tangents, r.features, r.curvature, strokes, opt, ctx, stiffness);
     r.frames = compute_edge_frames(m, r.tangents, r.cross.vertex_angle, r.features);
     ctx.check_cancelled();
     ctx.progress(base + 0.5 * span, "size field");
@@ -120,6 +125,7 @@ FieldResult compute_fields(Surface& surface, const wavequad::v1::Constraints& co
     ro.max_vertices = opt.max_refined_vertices;
     auto tags = rc.vertex_tags();
     RefineResult rr = refine_to_lengths(surface, max_len, r.features.edge_is_feature, tags, ro, ctx);
+    carry_tensors(tensors, rr.split_ends);
     ++r.refinement_rounds;
     ctx.log().debug("fields: refinement round {} split {} edges, flipped {} ({} vertices)",
                     r.refinement_rounds, rr.split_edges, rr.flipped_edges, m.n_vertices());
