@@ -9,10 +9,8 @@ JOBS=${JOBS:-$(nproc)}
 cmake -S . -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$BUILD" -j "$JOBS"
 # Left out until the chart stage makes quads from curved meshes (README
-# "Tests"): the acceptance label, and the service/queue tests whose jobs must
-# SUCCEED on fandisk.
-NEEDS_REAL_QUADS='ScaleOut\.|PipelineJobs\.|CliRemote\.SubmitWritesWhatRemeshWritesInProcess|ServerBinary\.SigtermDrains|ServerBinary\.PastTheGracePeriod'
-ctest --test-dir "$BUILD" -j "$JOBS" --output-on-failure --timeout 900 -LE acceptance -E "$NEEDS_REAL_QUADS"
+# "Tests"): the acceptance label, whose passing cases run below.
+ctest --test-dir "$BUILD" -j "$JOBS" --output-on-failure --timeout 900 -LE acceptance
 # The acceptance cases that pass today; the rest of the label waits on the
 # chart stage.
 ACCEPTANCE_PASSING='/torus_2000 |/torus_5000 '

@@ -3,6 +3,7 @@
 // crashes (kill -9), a Redis restart, a cross-pod watch and a poison job.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <map>
 #include <set>
@@ -172,6 +173,9 @@ TEST_F(ScaleOut, AWatcherOnOneApiFollowsAJobSubmittedThroughAnother) {
   ASSERT_TRUE(create_job(*sb, shared_mesh_draco("torus.obj"), &job).ok());
   wavequad::v1::WatchJobRequest req;
   req.set_name(job.name());
+  // From the first stored event: the worker may have started the job (and
+  // its short prepare stage) before the watch attaches.
+  req.set_after_sequence(0);
   auto ctx = context_with_deadline(600s);
   auto reader = sa->WatchJob(ctx.get(), req);
   JobEvent ev;
@@ -184,18 +188,31 @@ TEST_F(ScaleOut, AWatcherOnOneApiFollowsAJobSubmittedThroughAnother) {
   EXPECT_EQ(events.front().kind(), JobEvent::KIND_SNAPSHOT);
   ASSERT_EQ(events.back().kind(), JobEvent::KIND_FINISHED);
   EXPECT_EQ(events.back().job().state(), wavequad::v1::JOB_STATE_SUCCEEDED);
-  // Every stage started, in pipeline order; stored sequences never go back.
-  std::vector<std::string> stages;
+  // Every stage started, in pipeline order (the only step back is a chart
+  // repair or quad-count round going from msc to fields again); stored
+  // sequences never go back.
+  auto index = [](const std::string& stage) {
+    return int(std::find(wq::kStages.begin(), wq::kStages.end(), stage) - wq::kStages.begin());
+  };
+  std::vector<int> stages;
   uint64_t seq = 0;
   for (auto& e : events) {
-    if (e.kind() == JobEvent::KIND_STAGE_STARTED) stages.push_back(e.job().stage());
+    if (e.kind() == JobEvent::KIND_STAGE_STARTED) {
+      ASSERT_LT(index(e.job().stage()), int(wq::kStages.size())) << "unknown stage " << e.job().stage();
+      stages.push_back(index(e.job().stage()));
+    }
     if (e.kind() != JobEvent::KIND_SNAPSHOT && e.kind() != JobEvent::KIND_HEARTBEAT) {
       EXPECT_GT(e.sequence(), seq);
       seq = e.sequence();
     }
   }
-  std::vector<std::string> expected(wq::kStages.begin(), wq::kStages.end());
-  EXPECT_EQ(stages, expected);
+  ASSERT_FALSE(stages.empty());
+  EXPECT_EQ(stages.front(), 0) << "the first stage started is " << wq::kStages[size_t(stages.front())];
+  EXPECT_EQ(stages.back(), int(wq::kStages.size()) - 1);
+  const int fields = index("fields"), msc = index("msc");
+  for (size_t i = 1; i < stages.size(); ++i)
+    EXPECT_TRUE(stages[i] == stages[i - 1] + 1 || (stages[i] == fields && stages[i - 1] == msc))
+        << wq::kStages[size_t(stages[i - 1])] << " -> " << wq::kStages[size_t(stages[i])];
   ctx->TryCancel();
 }
 

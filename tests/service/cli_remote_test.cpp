@@ -111,9 +111,7 @@ TEST_F(CliRemote, JobsCancelAndServerFromTheEnvironment) {
 TEST_F(CliRemote, SubmitWritesWhatRemeshWritesInProcess) {
   const std::string mesh = shared_mesh("torus.obj");
   CliRun local = run_cli({"remesh", mesh, "-o", path("local.obj"), "--report", path("local.json"), "--quiet"});
-  if (local.code == 65 || local.code == 70)
-    GTEST_SKIP() << "the in-process pipeline does not remesh torus.obj yet: " << local.err;
-  ASSERT_EQ(local.code, 0) << local.err;
+  ASSERT_EQ(local.code, 0) << "the in-process remesh of torus.obj failed: " << local.err;
 
   auto o = loopback_options();
   o.workers = 1;

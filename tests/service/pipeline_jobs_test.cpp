@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <atomic>
 
+#include <google/protobuf/util/message_differencer.h>
 #include <google/protobuf/util/time_util.h>
 
 #include "core/common/errors.h"
@@ -14,10 +15,11 @@ namespace wq::test {
 namespace {
 
 // The in-process remesh of a shared mesh (what `wavequad remesh` runs), or
-// a skip reason when the pipeline cannot remesh it yet.
+// why it failed. These tests run the torus, which the pipeline remeshes: a
+// failure there is a failure of the test, not a reason to skip it.
 struct InProcess {
   std::optional<RemeshOutput> out;
-  std::string skip;
+  std::string error;
   std::vector<std::string> stage_starts;  // in order, repeats included (repair rounds)
 };
 
@@ -30,24 +32,39 @@ InProcess remesh_in_process(const std::string& mesh, const v1::RemeshRequest& re
       nullptr, nullptr);
   try {
     r.out = remesh(decode_draco(req.mesh_draco()), req.constraints(), req.options(), ctx);
-  } catch (const Unsupported& e) {
-    r.skip = "the pipeline does not remesh " + mesh + " yet (Unsupported: " + e.what() + ")";
-  } catch (const NumericalFailure& e) {
-    r.skip = "the pipeline does not remesh " + mesh + " yet (NumericalFailure: " + e.what() + ")";
+  } catch (const std::exception& e) {
+    r.error = "the in-process remesh of " + mesh + " failed: " + e.what();
   }
   return r;
 }
 
-v1::Report without_timings(v1::Report r) {
-  for (auto& s : *r.mutable_stages()) s.set_seconds(0);
-  return r;
+// The differences between two reports of the same request, empty when they
+// agree. Compared field by field (map fields as maps: their serialized order
+// is not defined). Ignored: StageReport.seconds only, the one wall-clock
+// figure in a Report; job ids and timestamps live in Job, not in the Report,
+// and everything else (counts, energies, distances, histograms, effective
+// options, version) is computed deterministically from the request, so it
+// must be identical, doubles included.
+std::string report_differences(const v1::Report& a, const v1::Report& b) {
+  google::protobuf::util::MessageDifferencer d;
+  d.IgnoreField(v1::StageReport::descriptor()->FindFieldByName("seconds"));
+  std::string diff;
+  d.ReportDifferencesToString(&diff);
+  return d.Compare(a, b) ? std::string() : diff;
 }
 
 // Stored events (everything but SNAPSHOT and HEARTBEAT) come with
 // consecutive sequence numbers; returns the stages in the order they started.
-std::vector<std::string> stage_starts(const std::vector<v1::JobEvent>& events, uint64_t first_sequence) {
+// A watcher that attached mid-run (no replay) learns the stage already
+// running from its SNAPSHOT: progress events before the next STAGE_STARTED
+// belong to it.
+std::vector<std::string> stage_starts(const std::vector<v1::JobEvent>& events, uint64_t first_sequence,
+                                      bool attached_mid_run = false) {
   uint64_t next = first_sequence;
   std::vector<std::string> stages;
+  if (attached_mid_run && !events.empty() && events.front().kind() == v1::JobEvent::KIND_SNAPSHOT &&
+      !events.front().job().stage().empty())
+    stages.push_back(events.front().job().stage());
   for (const auto& e : events) {
     if (e.kind() == v1::JobEvent::KIND_SNAPSHOT || e.kind() == v1::JobEvent::KIND_HEARTBEAT) continue;
     EXPECT_EQ(e.sequence(), next) << "event kind " << v1::JobEvent::Kind_Name(e.kind());
@@ -111,7 +128,7 @@ TEST(PipelineJobs, TorusResultEqualsInProcessRemeshAndWatchersAgree) {
   InProcess local = remesh_in_process("torus.obj", cr.request());
   a.join();
   b.join();
-  if (!local.out) GTEST_SKIP() << local.skip;
+  ASSERT_TRUE(local.out) << local.error;
 
   ASSERT_TRUE(st1.ok()) << st1.error_message();
   ASSERT_TRUE(st2.ok()) << st2.error_message();
@@ -131,7 +148,7 @@ TEST(PipelineJobs, TorusResultEqualsInProcessRemeshAndWatchersAgree) {
   auto stages1 = stage_starts(first, 1);
   EXPECT_EQ(stages1, local.stage_starts);
   expect_pipeline_order(stages1);
-  auto stages2 = stage_starts(second, second.front().sequence() + 1);
+  auto stages2 = stage_starts(second, second.front().sequence() + 1, true);
   ASSERT_LE(stages2.size(), stages1.size());
   EXPECT_EQ(stages2, std::vector<std::string>(stages1.end() - stages2.size(), stages1.end()));
 
@@ -148,8 +165,7 @@ TEST(PipelineJobs, TorusResultEqualsInProcessRemeshAndWatchersAgree) {
   EXPECT_EQ(remote.polygons, mine.polygons);
   EXPECT_TRUE(remote.points == mine.points);
   for (const auto& p : remote.polygons) EXPECT_EQ(p.size(), 4u);
-  EXPECT_EQ(without_timings(result.report()).SerializeAsString(),
-            without_timings(local.out->report).SerializeAsString());
+  EXPECT_EQ(report_differences(result.report(), local.out->report), "");
 }
 
 TEST(PipelineJobs, CancelMidWaveEndsWithinASecondAndTheWorkerTakesTheNextJob) {
@@ -157,8 +173,15 @@ TEST(PipelineJobs, CancelMidWaveEndsWithinASecondAndTheWorkerTakesTheNextJob) {
   o.workers = 1;
   TestServer s(o);
   v1::Job job, next;
+  // The torus at kCancelQuads quads spends several seconds in its wave solve
+  // (far more than a watch event and a cancel take, even on a loaded
+  // machine); the default target's wave is under 2 s. The next job is the
+  // default torus, a few seconds.
+  constexpr uint32_t kCancelQuads = 2000;
+  v1::CreateJobRequest slow = create_request(draco_of("torus.obj"));
+  slow.mutable_request()->mutable_constraints()->mutable_targets()->set_quads(kCancelQuads);
   auto ctx = context();
-  ASSERT_TRUE(s.stub->CreateJob(ctx.get(), create_request(draco_of("fandisk.off")), &job).ok());
+  ASSERT_TRUE(s.stub->CreateJob(ctx.get(), slow, &job).ok());
   ctx = context();
   ASSERT_TRUE(s.stub->CreateJob(ctx.get(), create_request(draco_of("torus.obj")), &next).ok());
 
@@ -175,13 +198,8 @@ TEST(PipelineJobs, CancelMidWaveEndsWithinASecondAndTheWorkerTakesTheNextJob) {
       break;
     }
   }
-  if (!in_wave) {
-    ASSERT_EQ(ev.job().state(), v1::JOB_STATE_FAILED) << "the job ended before the wave stage";
-    ASSERT_TRUE(ev.job().error().message().find("NumericalFailure") != std::string::npos ||
-                ev.job().error().message().find("unsupported") != std::string::npos)
-        << ev.job().error().message();
-    GTEST_SKIP() << "the pipeline fails before the wave stage: " << ev.job().error().message();
-  }
+  ASSERT_TRUE(in_wave) << "the job ended before its wave stage: " << v1::JobState_Name(ev.job().state()) << " "
+                       << ev.job().error().message();
   auto t0 = std::chrono::steady_clock::now();
   v1::CancelJobRequest c;
   c.set_name(job.name());
@@ -193,12 +211,14 @@ TEST(PipelineJobs, CancelMidWaveEndsWithinASecondAndTheWorkerTakesTheNextJob) {
   double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ASSERT_EQ(ev.kind(), v1::JobEvent::KIND_FINISHED);
   EXPECT_EQ(ev.job().state(), v1::JOB_STATE_CANCELLED) << ev.job().error().message();
+  EXPECT_EQ(ev.job().stage(), "wave") << "the cancel did not land in the wave stage";
   EXPECT_LT(seconds, 1.0) << "cancel took " << seconds << " s (stage " << ev.job().stage() << ")";
+  std::cerr << "cancel mid-wave took " << seconds << " s\n";
   reader->Finish();
 
   v1::Job n = wait_terminal(*s.stub, next.name());
   EXPECT_TRUE(n.has_start_time()) << "the worker did not take the next job";
-  EXPECT_TRUE(server::is_terminal(n.state()));
+  EXPECT_EQ(n.state(), v1::JOB_STATE_SUCCEEDED) << n.error().message();
 }
 
 TEST(PipelineJobs, PastItsDeadlineAJobFailsWithDeadlineExceeded) {
@@ -227,7 +247,7 @@ TEST(PipelineJobs, SixteenConcurrentRemeshCallsOnTwoWorkersAllSucceed) {
   v1::RemeshRequest req;
   req.set_mesh_draco(draco_of("torus.obj"));
   InProcess local = remesh_in_process("torus.obj", req);
-  if (!local.out) GTEST_SKIP() << local.skip;
+  ASSERT_TRUE(local.out) << local.error;
   const std::string expected = encode_draco(to_soup(local.out->mesh));
 
   std::atomic<int> succeeded{0};

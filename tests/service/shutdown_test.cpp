@@ -99,12 +99,11 @@ TEST(ServerBinary, SigtermDrainsRunningJobsKeepsResultsForWatchersAndExitsZero) 
   ASSERT_FALSE(events_running.empty());
   const auto& end = events_running.back();
   ASSERT_EQ(end.kind(), v1::JobEvent::KIND_FINISHED);
-  // The job ran to its end within the grace period: whatever the pipeline
-  // made of it reached the watcher, result included when it succeeded.
+  // The job ran to its end within the grace period (the torus remeshes in
+  // a few seconds) and its result reached the watcher.
   EXPECT_NE(end.job().error().code(), int(grpc::StatusCode::UNAVAILABLE)) << end.job().error().message();
-  if (end.job().state() == v1::JOB_STATE_SUCCEEDED) EXPECT_FALSE(end.result().mesh_draco().empty());
-  else
-    std::cerr << "note: the torus job did not succeed: " << end.job().error().message() << "\n";
+  EXPECT_EQ(end.job().state(), v1::JOB_STATE_SUCCEEDED) << end.job().error().message();
+  EXPECT_FALSE(end.result().mesh_draco().empty());
 
   ASSERT_TRUE(st_queued.ok()) << st_queued.error_message();
   ASSERT_FALSE(events_queued.empty());
