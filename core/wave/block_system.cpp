@@ -268,8 +268,12 @@ double vertex_energy(VertexTerms terms, const std::vector<Vector4d>& f, double w
 
 LmOutcome run_lm(std::vector<Vector4d>& f, const WaveOptions& options, StageContext& ctx,
                  double progress_from, double progress_to, const LmEnergy& energy_of,
-                 const LmStep& step_at) {
+                 const LmStep& step_at, const LmExtrema& extrema_of) {
   LmOutcome out;
+  const bool track_structure = options.structure_window > 0 && extrema_of;
+  std::vector<int> extrema, previous_extrema;
+  int settled_steps = 0;  // accepted steps since the extrema last changed
+  if (track_structure) extrema_of(f, previous_extrema);
   const size_t nv = f.size();
   double energy = energy_of(f);
   out.energy.push_back(energy);
@@ -286,8 +290,21 @@ LmOutcome run_lm(std::vector<Vector4d>& f, const WaveOptions& options, StageCont
     step_at(f, lambda, relinearize, delta);
     ++out.iterations;
     for (size_t v = 0; v < nv; ++v) trial[v] = f[v] + delta.segment<4>(4 * v);
-    const double trial_energy = energy_of(trial);
-    const double step = delta.lpNorm<Eigen::Infinity>();
+    double trial_energy = energy_of(trial);
+    double step = delta.lpNorm<Eigen::Infinity>();
+    const double full_step = step;
+    bool shortened = false;
+    // Backtracking: the direction is usually good where the full step
+    // overshoots; halving it costs an energy evaluation, not a factorization.
+    for (int b = 0; b < options.backtracking_steps &&
+                    !(std::isfinite(trial_energy) && trial_energy < energy);
+         ++b) {
+      delta *= 0.5;
+      step *= 0.5;
+      for (size_t v = 0; v < nv; ++v) trial[v] = f[v] + delta.segment<4>(4 * v);
+      trial_energy = energy_of(trial);
+      shortened = true;
+    }
     if (std::isfinite(trial_energy) && trial_energy < energy) {
       const double decrease = energy - trial_energy;
       const double previous = energy;
@@ -295,7 +312,10 @@ LmOutcome run_lm(std::vector<Vector4d>& f, const WaveOptions& options, StageCont
       energy = trial_energy;
       out.energy.push_back(energy);
       ++out.accepted;
-      lambda = std::max(lambda / options.damping_decrease, 1e-15);
+      // A shortened step says the model overreached: damp more next time
+      // instead of less.
+      lambda = shortened ? lambda * options.damping_increase
+                         : std::max(lambda / options.damping_decrease, 1e-15);
       relinearize = true;
       ctx.log().debug("wave: iteration {} E = {:.6e} lambda = {:.1e} step = {:.2e}", it + 1, energy,
                       lambda, step);
@@ -320,10 +340,20 @@ LmOutcome run_lm(std::vector<Vector4d>& f, const WaveOptions& options, StageCont
           break;
         }
       }
+      if (track_structure) {
+        const double amplitude = extrema_of(f, extrema);
+        settled_steps = extrema == previous_extrema ? settled_steps + 1 : 0;
+        extrema.swap(previous_extrema);
+        if (settled_steps >= options.structure_window &&
+            amplitude >= options.structure_min_amplitude) {
+          out.stop_reason = "wave structure settled";
+          break;
+        }
+      }
     } else {
       lambda *= options.damping_increase;
       relinearize = false;
-      if (step < options.step_tol) {
+      if (full_step < options.step_tol) {
         out.stop_reason = "step below tolerance";
         break;
       }
@@ -335,6 +365,28 @@ LmOutcome run_lm(std::vector<Vector4d>& f, const WaveOptions& options, StageCont
   }
   if (out.stop_reason.empty()) out.stop_reason = "iteration limit";
   return out;
+}
+
+double pl_extrema(const WaveProblem& problem, const std::vector<double>& value, std::vector<int>& out) {
+  const int nv = problem.num_vertices;
+  // +1 above every neighbour so far, -1 below, 0 neither; 2 = unvisited.
+  std::vector<int8_t> kind(nv, 2);
+  auto above = [&](int a, int b) { return value[a] > value[b] || (value[a] == value[b] && a > b); };
+  for (const WaveEdge& e : problem.edges) {
+    const bool up = above(e.v0, e.v1);
+    int8_t& k0 = kind[e.v0];
+    int8_t& k1 = kind[e.v1];
+    k0 = k0 == 2 ? (up ? 1 : -1) : (k0 == (up ? 1 : -1) ? k0 : 0);
+    k1 = k1 == 2 ? (up ? -1 : 1) : (k1 == (up ? -1 : 1) ? k1 : 0);
+  }
+  out.clear();
+  double amplitude = std::numeric_limits<double>::infinity();
+  for (int v = 0; v < nv; ++v) {
+    if (kind[v] != 1 && kind[v] != -1) continue;
+    out.push_back(kind[v] * (v + 1));
+    amplitude = std::min(amplitude, std::abs(value[v]));
+  }
+  return amplitude;
 }
 
 LmOutcome minimize_lm(const BlockSystem& system, VertexTerms terms, double w_a, double w_b,
@@ -411,7 +463,15 @@ LmOutcome minimize_lm(const BlockSystem& system, VertexTerms terms, double w_a, 
         delta[4 * v + c] = col >= 0 ? x_delta[col] : 0.0;
       }
   };
-  return run_lm(f, options, ctx, progress_from, progress_to, energy_of, step_at);
+  // The wave is cc = cos theta cos phi = g0 g2 on the PGP variables.
+  std::vector<double> cc(nv);
+  auto extrema_of = [&](const std::vector<Vector4d>& g, std::vector<int>& out) {
+    for (int v = 0; v < nv; ++v) cc[v] = terms == VertexTerms::PairNorms ? g[v][0] * g[v][2] : g[v][0];
+    return pl_extrema(problem, cc, out);
+  };
+  LmOutcome out = run_lm(f, options, ctx, progress_from, progress_to, energy_of, step_at, extrema_of);
+  out.factorizations = out.iterations;
+  return out;
 }
 
 int smallest_eigenvector(const BlockSystem& system, std::vector<Vector4d>& g,

@@ -78,7 +78,8 @@ double vertex_energy(VertexTerms terms, const std::vector<Eigen::Vector4d>& f, d
                      double w_b);
 
 struct LmOutcome {
-  int iterations = 0;  // factorizations
+  int iterations = 0;  // steps solved
+  int factorizations = 0;  // of those steps (fewer with factorization reuse)
   int accepted = 0;
   std::vector<double> energy;  // start and after every accepted step
   std::string stop_reason;
@@ -94,9 +95,18 @@ struct LmOutcome {
 using LmEnergy = std::function<double(const std::vector<Eigen::Vector4d>& f)>;
 using LmStep = std::function<void(const std::vector<Eigen::Vector4d>& f, double lambda,
                                   bool relinearize, Eigen::VectorXd& delta)>;
+// `extrema` (optional; needed by WaveOptions::structure_window) writes the
+// PL extrema of cc at f as signed vertex numbers (+(v+1) maximum, -(v+1)
+// minimum, increasing |.|) and returns the smallest |cc| among them.
+using LmExtrema = std::function<double(const std::vector<Eigen::Vector4d>& f, std::vector<int>& out)>;
 LmOutcome run_lm(std::vector<Eigen::Vector4d>& f, const WaveOptions& options, StageContext& ctx,
                  double progress_from, double progress_to, const LmEnergy& energy,
-                 const LmStep& step);
+                 const LmStep& step, const LmExtrema& extrema = nullptr);
+
+// The PL extrema of a vertex function under the total order (value, index)
+// over the problem's edges, in LmExtrema's form; returns min |value| over
+// them (infinity when there are none).
+double pl_extrema(const WaveProblem& problem, const std::vector<double>& value, std::vector<int>& out);
 
 // Minimizes edge rows + vertex terms over the free components of f in place.
 // Progress is reported within [progress_from, progress_to].

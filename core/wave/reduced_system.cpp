@@ -282,13 +282,51 @@ LmOutcome ReducedWaveSystem::minimize(std::vector<Vector4d>& f, const WaveOption
   };
   // Every step reassembles: lambda enters A_tt, so S changes even when f
   // does not.
+  int factorizations = 0;
+  bool have_factor = false;  // the solver holds the factor of an earlier step's S
+  Eigen::VectorXd r(nv_), z(nv_), p(nv_), sp(nv_);
+  // Conjugate gradients on S x = rhs_ preconditioned by the held factor;
+  // false when it does not reach the tolerance within the budget.
+  auto reuse_factor = [&](Eigen::VectorXd& x) {
+    const double target = options.reuse_cg_tolerance * rhs_.norm();
+    x.setZero();
+    r = rhs_;
+    z = solver_.solve(r);
+    p = z;
+    double rz = r.dot(z);
+    for (int k = 0; k < options.reuse_cg_iterations; ++k) {
+      sp.noalias() = s_.selfadjointView<Eigen::Lower>() * p;
+      const double curvature = p.dot(sp);
+      if (!(curvature > 0)) return false;
+      const double a = rz / curvature;
+      x += a * p;
+      r -= a * sp;
+      if (r.norm() <= target) return true;
+      z = solver_.solve(r);
+      const double rz_next = r.dot(z);
+      p = z + (rz_next / rz) * p;
+      rz = rz_next;
+    }
+    return false;
+  };
   auto step_at = [&](const std::vector<Vector4d>& fv, double lambda, bool, Eigen::VectorXd& delta) {
     assemble(&fv, options.w_norm, options.w_rank, lambda, 0.0, 0.0, true);
-    solver_.factorize(s_, "wave Gauss-Newton step");
-    delta_cc = solver_.solve(rhs_);
+    if (!(options.reuse_cg_iterations > 0 && have_factor && reuse_factor(delta_cc))) {
+      solver_.factorize(s_, "wave Gauss-Newton step");
+      have_factor = true;
+      ++factorizations;
+      delta_cc = solver_.solve(rhs_);
+    }
     back_substitute(delta_cc, delta);
   };
-  return run_lm(f, options, ctx, progress_from, progress_to, energy_of, step_at);
+  std::vector<double> cc(nv_);
+  auto extrema_of = [&](const std::vector<Vector4d>& g, std::vector<int>& out) {
+    for (int v = 0; v < nv_; ++v) cc[v] = g[v][0];
+    return pl_extrema(*problem_, cc, out);
+  };
+  LmOutcome out = run_lm(f, options, ctx, progress_from, progress_to, energy_of, step_at, extrema_of);
+  out.factorizations = factorizations;
+  return out;
 }
 
 namespace {

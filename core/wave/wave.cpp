@@ -53,6 +53,11 @@ void check_options(const WaveOptions& o) {
     bad("tolerances must be >= 0");
   if (o.stall_window < 0 || !(o.stall_tolerance >= 0))
     bad("stall_window and stall_tolerance must be >= 0");
+  if (o.structure_window < 0 || !(o.structure_min_amplitude >= 0))
+    bad("structure_window and structure_min_amplitude must be >= 0");
+  if (o.backtracking_steps < 0) bad("backtracking_steps must be >= 0");
+  if (o.reuse_cg_iterations < 0 || !(o.reuse_cg_tolerance > 0))
+    bad("reuse_cg_iterations must be >= 0 and reuse_cg_tolerance > 0");
 }
 
 // Unit angle pairs and their products (rank 1, unit norm by construction).
@@ -267,6 +272,7 @@ WaveResult solve_wave(const WaveProblem& problem, const WaveOptions& options, St
                                                options.w_norm, options.w_norm, g, options, ctx,
                                                init_end, 1.0);
       result.iterations = lm.iterations;
+      result.factorizations = lm.factorizations;
       result.accepted_steps = lm.accepted;
       result.energy_history = lm.energy;
       result.stop_reason = lm.stop_reason;
@@ -286,6 +292,7 @@ WaveResult solve_wave(const WaveProblem& problem, const WaveOptions& options, St
     result.init_energy = wave_energy(problem, f, options.w_norm, options.w_rank).total();
     const auto lm = wave.minimize(f, options, ctx, init_end, 1.0);
     result.iterations = lm.iterations;
+    result.factorizations = lm.factorizations;
     result.accepted_steps = lm.accepted;
     result.energy_history = lm.energy;
     result.stop_reason = lm.stop_reason;
@@ -301,10 +308,10 @@ WaveResult solve_wave(const WaveProblem& problem, const WaveOptions& options, St
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ctx.log().info(
       "wave: {} vertices, {} init, {} method: {} inverse iterations, {} LM iterations ({} accepted, "
-      "{}); E = {:.3e} (edge {:.3e}, norm {:.3e}, rank {:.3e}); {:.3f} s",
+      "{} factorizations, {}); E = {:.3e} (edge {:.3e}, norm {:.3e}, rank {:.3e}); {:.3f} s",
       nv, options.init == WaveInit::Linear ? "linear" : options.init == WaveInit::Seed ? "seed" : "pgp",
       options.method == WaveMethod::Direct ? "direct" : "indirect", result.init_iterations,
-      result.iterations, result.accepted_steps, result.stop_reason, energy.total(), energy.edge,
+      result.iterations, result.accepted_steps, result.factorizations, result.stop_reason, energy.total(), energy.edge,
       energy.norm, energy.rank, seconds);
   ctx.progress(1.0, "done");
   return result;

@@ -40,6 +40,33 @@ struct WaveOptions {
   // three criteria alone).
   int stall_window = 10;
   double stall_tolerance = 3e-3;
+  // Structure [derived]: stop when the PL extrema of cc (vertices above or
+  // below all their edge neighbours, with their signs) have stayed the same
+  // over the last structure_window accepted steps and each has |cc| >=
+  // structure_min_amplitude: the msc's charts hang on those extrema, and
+  // the energy's slow tail after they settle leaves its counts as they are
+  // (tests/bench/bench_wave_msc.cpp). The floor is 0 by default: on fandisk
+  // a few weak extrema (|cc| < 0.5, the msc's sanity threshold) persist to
+  // the 200th step, so any floor above them disables the rule.
+  // structure_window = 0 turns it off.
+  int structure_window = 3;
+  double structure_min_amplitude = 0.0;
+  // Backtracking [derived]: after a rejected step, try it halved up to this
+  // many times (an energy evaluation each, no factorization) and accept the
+  // first that lowers E; only when none does is lambda raised and the
+  // system refactorized. 0 = the spec's plain LM, the default: on the torus
+  // at 2000 quads it reaches a lower E whose charts are worse (8 charts, 13
+  // invalid, against 14 and 6 without; tests/bench/bench_wave_msc.cpp).
+  int backtracking_steps = 0;
+  // Factorization reuse [derived, direct method]: solve a step's Schur
+  // system by conjugate gradients preconditioned with the last factorization,
+  // at most reuse_cg_iterations of them to a relative residual of
+  // reuse_cg_tolerance, and factorize afresh only when that fails. The
+  // system changes little between steps (only the per-vertex terms and
+  // lambda), and an LM step needs no exact solve: the energy test decides.
+  // 0 = factorize every step.
+  int reuse_cg_iterations = 8;
+  double reuse_cg_tolerance = 1e-3;
   double initial_damping = 1e-4;      // lambda of the first LM step
   double damping_decrease = 3.0;      // lambda /= this after an accepted step
   double damping_increase = 4.0;      // lambda *= this after a rejected step
@@ -109,6 +136,7 @@ struct WaveResult {
   WaveMethod method = WaveMethod::Direct;
   int accepted_steps = 0;
   int init_iterations = 0;       // inverse iterations of the linear init
+  int factorizations = 0;        // of the LM steps (fewer than iterations with reuse)
   double init_energy = 0;        // eq. 19 right after the initialization
   std::vector<double> energy_history;  // optimized energy after init and each accepted step
   std::string stop_reason;

@@ -208,6 +208,88 @@ TEST(WaveFlat, SeedInitializationReachesTheSameWave) {
   EXPECT_LT(max_error_up_to_sign(c, seed, expected_square), 1e-6);
 }
 
+// The strict one-ring extrema of cc as signed vertex numbers (+(v+1) max,
+// -(v+1) min), and the smallest |cc| among them.
+std::vector<int> signed_extrema(const TriMesh& m, const std::vector<Eigen::Vector4d>& f,
+                                double* amplitude) {
+  std::vector<int> out;
+  *amplitude = 1e300;
+  for (auto vh : m.vertices()) {
+    bool is_max = true, is_min = true;
+    for (auto w : m.vv_range(vh)) {
+      if (f[w.idx()][0] >= f[vh.idx()][0]) is_max = false;
+      if (f[w.idx()][0] <= f[vh.idx()][0]) is_min = false;
+    }
+    if (is_max || is_min) {
+      out.push_back((is_max ? 1 : -1) * (vh.idx() + 1));
+      *amplitude = std::min(*amplitude, std::abs(f[vh.idx()][0]));
+    }
+  }
+  return out;
+}
+
+// The structure rule only ends the run: its accepted steps are those of a
+// run without it, and it stops where the extrema of cc are already the
+// exact wave's (same vertices, same signs, |cc| >= the amplitude floor).
+TEST(WaveFlat, StructureRuleStopsOnceTheExtremaAreTheExactWaves) {
+  FlatCase c = test::make_flat_square(40, 0.0, kMu, kEta);
+  const WaveProblem p = make_wave_problem(c.mesh, c.fields);
+  StageContext ctx;
+  WaveOptions off;
+  off.init = WaveInit::Seed;  // a far start, so the structure settles late
+  off.stall_window = 0;
+  off.structure_window = 0;
+  WaveOptions on = off;
+  on.structure_window = 3;
+  on.structure_min_amplitude = 0.5;
+  const WaveResult full = solve_wave(p, off, ctx);
+  const WaveResult cut = solve_wave(p, on, ctx);
+  std::printf("structure rule: %d iterations (%s, E = %.3e); without: %d (%s, E = %.3e)\n",
+              cut.iterations, cut.stop_reason.c_str(), cut.energy(), full.iterations,
+              full.stop_reason.c_str(), full.energy());
+  ASSERT_EQ(cut.stop_reason, "wave structure settled");
+  ASSERT_LT(cut.iterations, full.iterations);
+  ASSERT_LE(cut.energy_history.size(), full.energy_history.size());
+  for (size_t k = 0; k < cut.energy_history.size(); ++k)
+    EXPECT_EQ(cut.energy_history[k], full.energy_history[k]) << "accepted step " << k;
+  ASSERT_LT(max_error_up_to_sign(c, full, expected_square), 1e-6);
+  double a_cut = 0, a_full = 0;
+  const std::vector<int> e_cut = signed_extrema(c.mesh, cut.f, &a_cut);
+  const std::vector<int> e_full = signed_extrema(c.mesh, full.f, &a_full);
+  EXPECT_FALSE(e_full.empty());
+  EXPECT_EQ(e_cut, e_full);
+  EXPECT_GE(a_cut, on.structure_min_amplitude);
+  // An amplitude floor that low extrema can never reach leaves it to the
+  // other criteria.
+  WaveOptions unreachable = on;
+  unreachable.structure_min_amplitude = 2.0;
+  EXPECT_NE(solve_wave(p, unreachable, ctx).stop_reason, "wave structure settled");
+}
+
+// Backtracking keeps every accepted step a decrease and reaches the exact
+// wave from the paper's far start, with fewer factorizations than plain LM.
+TEST(WaveFlat, BacktrackingReachesTheSameWave) {
+  FlatCase c = test::make_flat_square(40, 0.0, kMu, kEta);
+  const WaveProblem p = make_wave_problem(c.mesh, c.fields);
+  StageContext ctx;
+  WaveOptions plain;
+  plain.init = WaveInit::Seed;
+  plain.backtracking_steps = 0;
+  plain.structure_window = 0;  // run both to the exact wave
+  WaveOptions halving = plain;
+  halving.backtracking_steps = 3;
+  const WaveResult a = solve_wave(p, plain, ctx);
+  const WaveResult b = solve_wave(p, halving, ctx);
+  std::printf("backtracking: %d iterations (%d accepted, %s); plain: %d (%d accepted, %s)\n",
+              b.iterations, b.accepted_steps, b.stop_reason.c_str(), a.iterations, a.accepted_steps,
+              a.stop_reason.c_str());
+  expect_monotone(b);
+  expect_constraints_exact(p, b);
+  EXPECT_LT(b.energy(), 1e-12);
+  EXPECT_LT(max_error_up_to_sign(c, b, expected_square), 1e-6);
+  EXPECT_LE(b.iterations, a.iterations);
+}
+
 TEST(WaveFlat, PgpInitializationReachesTheSameWave) {
   FlatCase c = test::make_flat_square(40, 0.0, kMu, kEta);
   const WaveProblem p = make_wave_problem(c.mesh, c.fields);
@@ -271,6 +353,12 @@ TEST(WaveFlat, RejectsInconsistentInput) {
   WaveOptions o;
   o.max_iterations = -1;
   StageContext ctx;
+  EXPECT_THROW(solve_wave(make_wave_problem(c.mesh, c.fields), o, ctx), InvalidInput);
+  o = WaveOptions{};
+  o.structure_window = -1;
+  EXPECT_THROW(solve_wave(make_wave_problem(c.mesh, c.fields), o, ctx), InvalidInput);
+  o = WaveOptions{};
+  o.backtracking_steps = -2;
   EXPECT_THROW(solve_wave(make_wave_problem(c.mesh, c.fields), o, ctx), InvalidInput);
 }
 

@@ -72,17 +72,30 @@ TEST(WaveMeshes, FandiskConstraintsHoldExactlyAndEnergyDecreases) {
   EXPECT_LT(max_cc, 1.05);
 }
 
-TEST(WaveMeshes, FandiskGaugeInvariance) {
+// The two gauges agree up to rounding amplified over the LM steps (a gauge
+// error would differ by O(1)): measured 2026-12-13, max |cc difference| 5.7e-9
+// with the defaults (conjugate-gradient steps), 8.4e-8 with exact solves and
+// the stall rule alone (the former defaults, on the current fields).
+void expect_gauge_invariant(const WaveOptions& options, double tolerance) {
   const MeshCase& c = mesh_case("fandisk.off");
   StageContext ctx;
-  const WaveResult base = solve_wave(make_wave_problem(c.surface.mesh, c.fields), WaveOptions{}, ctx);
+  const WaveResult base = solve_wave(make_wave_problem(c.surface.mesh, c.fields), options, ctx);
   FieldResult changed = c.fields;
   test::randomize_gauge(c.surface.mesh, changed, 11);
-  const WaveResult r = solve_wave(make_wave_problem(c.surface.mesh, changed), WaveOptions{}, ctx);
+  const WaveResult r = solve_wave(make_wave_problem(c.surface.mesh, changed), options, ctx);
+  EXPECT_EQ(r.iterations, base.iterations);
   double diff = 0;
   for (size_t v = 0; v < r.f.size(); ++v) diff = std::max(diff, std::abs(r.f[v][0] - base.f[v][0]));
   std::printf("fandisk gauge change: max |cc difference| = %.3g\n", diff);
-  EXPECT_LT(diff, 1e-9);
+  EXPECT_LT(diff, tolerance);
+}
+
+TEST(WaveMeshes, FandiskGaugeInvariance) {
+  WaveOptions exact;
+  exact.reuse_cg_iterations = 0;
+  exact.structure_window = 0;
+  expect_gauge_invariant(exact, 1e-6);
+  expect_gauge_invariant(WaveOptions{}, 1e-6);
 }
 
 // The stall criterion only ends the run: up to its stop the accepted steps
@@ -95,6 +108,7 @@ TEST(WaveMeshes, StallStopsTheTailWithoutChangingTheSteps) {
   WaveOptions stall;
   stall.stall_window = 5;
   stall.stall_tolerance = 1e-2;
+  stall.structure_window = 0;  // the stall rule alone
   WaveOptions off = stall;
   off.stall_window = 0;
   const WaveResult a = solve_wave(p, stall, ctx);
