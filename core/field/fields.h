@@ -71,6 +71,9 @@ struct FieldOptions {
   // within this factor of the range spanned by the targets and the user's
   // size constraints.
   double max_size_deviation = 3.0;
+  // Without user size constraints, scale mu and eta by one factor so that
+  // the integral of 1/(mu eta), the chart count, is area/(target_mu target_eta).
+  bool normalize_chart_density = true;
 };
 
 // Sets options.target_mu/target_eta from constraints.targets (size, size_xy
@@ -140,6 +143,9 @@ struct SizeField {
   // Energy terms of eq. 14 before and after the optimization.
   double curl_before = 0, curl_after = 0;
   double size_term = 0, smooth_term = 0, aniso_term = 0;
+  // Constant added to log mu and log eta so the chart density matches the
+  // targets (FieldOptions::normalize_chart_density); 0 when not applied.
+  double density_shift = 0;
 };
 
 struct FieldResult {

@@ -255,6 +255,30 @@ SizeField optimize_size_field(const TriMesh& m, const EdgeFrames& fr, const Size
         val += 0.5 * x[col(ends[e][side], slot ^ (fr.matching[e][side] & 1))];
       (slot == 0 ? sf.log_mu : sf.log_eta)[e] = std::min(std::max(val, lo), hi);
     }
+  // The chart count is the integral of 1/(mu eta) (ALGORITHM.md 8a), and the
+  // curl rows leave the level of log mu, log eta free: the weak prior fixes
+  // the mean of the logs, which by Jensen gives more charts than the targets
+  // ask wherever the sizes vary. Without user sizes, shift both logs by one
+  // constant (the curl is unchanged) so the chart density integrates to
+  // area / (target_mu target_eta).
+  if (opt.normalize_chart_density && prob.sizes.empty()) {
+    double density = 0, area = 0;
+    for (auto f : m.faces()) {
+      const double a = face_area(m, f) / 3;
+      for (auto e : m.fe_range(f)) {
+        density += a * std::exp(-sf.log_mu[e.idx()] - sf.log_eta[e.idx()]);
+        area += a;
+      }
+    }
+    if (density > 0 && area > 0 && std::isfinite(density)) {
+      const double shift = 0.5 * std::log(density * opt.target_mu * opt.target_eta / area);
+      for (int e = 0; e < ne; ++e) {
+        sf.log_mu[e] = std::min(std::max(sf.log_mu[e] + shift, lo), hi);
+        sf.log_eta[e] = std::min(std::max(sf.log_eta[e] + shift, lo), hi);
+      }
+      sf.density_shift = shift;
+    }
+  }
   // Energy terms at the solution, and the curl with uniform sizes before.
   Eigen::VectorXd res = a * x - b;
   for (int r : curl_rows) {
