@@ -298,8 +298,21 @@ std::vector<ChartDomain> chart_domains(const TriMesh& mesh, const FieldResult& f
   }
   std::vector<ChartDomain> dom(nc);
   for (size_t c = 0; c < nc; ++c) {
-    if (count[c] == 0 || !(wsum[c] > 0) || !(hsum[c] > 0) || !std::isfinite(wsum[c]) ||
-        !std::isfinite(hsum[c])) {
+    if (count[c] == 0) {
+      // Every face of the Step 0 map is degenerate along u or v (a strip of
+      // faces with all vertices on the chart's sides): the sides' lengths.
+      double side[4] = {0, 0, 0, 0};
+      for (int k = 0; k < 4; ++k) {
+        const auto& vs = qd.edges[qd.charts[c].sides[k]].vertices;
+        for (size_t i = 1; i < vs.size(); ++i)
+          side[k] += (to_eigen(mesh.point(mesh.vertex_handle(vs[i]))) -
+                      to_eigen(mesh.point(mesh.vertex_handle(vs[i - 1])))).norm();
+      }
+      wsum[c] = 0.5 * (side[0] + side[2]);
+      hsum[c] = 0.5 * (side[1] + side[3]);
+      count[c] = 1;
+    }
+    if (!(wsum[c] > 0) || !(hsum[c] > 0) || !std::isfinite(wsum[c]) || !std::isfinite(hsum[c])) {
       std::ostringstream msg;
       msg << "param: chart " << c << " has no usable size samples";
       throw NumericalFailure(msg.str());
