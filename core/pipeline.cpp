@@ -12,6 +12,7 @@
 #include "core/msc/quasi_dual.h"
 #include "core/param/chart_param.h"
 #include "core/quad/extract.h"
+#include "core/quad/side_counts.h"
 #include "core/report/fill_report.h"
 #include "core/wave/wave.h"
 
@@ -168,6 +169,9 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
   // recomputed on the prepared (unrefined) surface.
   const Surface prepared = surface;
   const bool count_target = constraints.targets().target_case() == wavequad::v1::Targets::kQuads;
+  // With s given every chart is s x s (the paper); otherwise the quads along
+  // each strip of charts follow its length (ALGORITHM.md §8, per-edge counts).
+  const bool auto_counts = art.sizing.subdivision_rule != "given";
   int count_corrections = 0;
   for (int round = 0;; ++round) {
     {
@@ -222,7 +226,10 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
     }
     if (art.complex.invalid_regions.empty()) {
       const double target = constraints.targets().quads();
-      const double predicted = double(art.complex.charts.size()) * s * s;
+      // An automatic s lets the quads stage fit the per-edge counts to the
+      // target, which fails only when there are more charts than quads.
+      const double charts = double(art.complex.charts.size());
+      const double predicted = auto_counts ? std::max(charts, target) : charts * s * s;
       if (!count_target || count_corrections >= popt.max_count_corrections || predicted <= 0 ||
           std::abs(predicted - target) <= popt.count_tolerance * target)
         break;
@@ -256,6 +263,8 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
     }
     // Shrink the size where the charts failed: a size constraint on the input
     // faces of each region, at popt.repair_shrink times the size there now.
+    // The fields start again from the prepared surface, so the curvature is
+    // measured on the input and the refinement is not compounded.
     ctx.log().info("chart repair round {}: {} invalid region(s)", round + 1,
                    art.complex.invalid_regions.size());
     for (const auto& faces : art.complex.invalid_regions) {
@@ -278,6 +287,7 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
       const double chart_size = std::exp(log_size / std::max(1, n));
       sc->set_size(popt.repair_shrink * surface.to_unit.length_to_input(chart_size / s));
     }
+    surface = prepared;
   }
 
   // 5. param
@@ -294,6 +304,12 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
   qopt.subdivision = s;
   {
     StageTimer t(ctx, report, "quads");
+    if (auto_counts) {
+      const SideCounts counts = count_target
+                                    ? fit_side_counts(surface.mesh, art.param, constraints.targets().quads())
+                                    : side_counts(surface.mesh, art.param, s);
+      qopt.edge_counts = counts.edge_count;
+    }
     art.quads = extract_quads(surface, art.fields, art.param, qopt, ctx);
     t.figure("quads", art.quads.mesh.n_faces());
     t.figure("vertices", art.quads.mesh.n_vertices());

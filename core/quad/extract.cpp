@@ -1,7 +1,7 @@
-// ALGORITHM.md §8: one output vertex per node, s-1 per quasi-dual edge
+// ALGORITHM.md §8: one output vertex per node, n_e - 1 per quasi-dual edge
 // (evaluated once, so neighbouring charts share them and the mesh is
-// watertight by construction), (s-1)^2 per chart by point location in the
-// chart's parameter triangles.
+// watertight by construction), (n_u - 1)(n_v - 1) per chart by point
+// location in the chart's parameter triangles.
 // OpenMesh's PropertyT<Vec3d>::push_back() value-initializes a VectorT whose
 // default constructor leaves it uninitialized; GCC flags that inside the
 // library's header when add_vertex() inlines it. The value is overwritten.
@@ -99,10 +99,23 @@ QuadResult extract_quads(const Surface& surface, const FieldResult& /*fields*/,
   const int s = options.subdivision;
   if (s < 1) throw InvalidInput("quads: subdivision must be at least 1, got " + std::to_string(s));
   const size_t nc = qd.charts.size();
-  if (static_cast<uint64_t>(nc) * s * s > options.max_quads)
-    throw LimitExceeded("quads: " + std::to_string(nc) + " charts at subdivision " +
-                        std::to_string(s) + " exceed the limit of " +
-                        std::to_string(options.max_quads) + " quads");
+  std::vector<int> count = options.edge_counts;
+  if (count.empty()) count.assign(qd.edges.size(), s);
+  if (count.size() != qd.edges.size())
+    throw InvalidInput("quads: " + std::to_string(count.size()) + " edge counts for " +
+                       std::to_string(qd.edges.size()) + " quasi-dual edges");
+  uint64_t total = 0;
+  for (size_t c = 0; c < nc; ++c) {
+    const auto& sd = qd.charts[c].sides;
+    for (int k = 0; k < 4; ++k)
+      if (count[sd[k]] < 1) throw InvalidInput("quads: edge " + std::to_string(sd[k]) + " has no quads");
+    if (count[sd[0]] != count[sd[2]] || count[sd[1]] != count[sd[3]])
+      throw InvalidInput("quads: opposite sides of chart " + std::to_string(c) + " have different counts");
+    total += uint64_t(count[sd[0]]) * count[sd[1]];
+  }
+  if (total > options.max_quads)
+    throw LimitExceeded("quads: " + std::to_string(nc) + " charts would give " + std::to_string(total) +
+                        " quads, over the limit of " + std::to_string(options.max_quads));
   if (param.face_uv.size() != mesh.n_faces() || param.face_chart.size() != mesh.n_faces() ||
       param.domains.size() != nc || param.chart_orientation.size() != nc ||
       param.edge_lambda.size() != qd.edges.size())
@@ -132,19 +145,20 @@ QuadResult extract_quads(const Surface& surface, const FieldResult& /*fields*/,
     return node_vertex[n];
   };
 
-  // Sides: s-1 output vertices per quasi-dual edge at lambda = k/s, on the
-  // edge's mesh path (so a feature side keeps its points on the feature).
+  // Sides: n_e - 1 output vertices per quasi-dual edge at lambda = k/n_e, on
+  // the edge's mesh path (so a feature side keeps its points on the feature).
   std::vector<std::vector<int>> edge_points(qd.edges.size());
-  auto edge_point = [&](int e, int k) {  // k in 1..s-1, from node `from`
+  auto edge_point = [&](int e, int k) {  // k in 1..n_e-1, from node `from`
     auto& ids = edge_points[e];
+    const int n = count[e];
     if (ids.empty()) {
       const auto& vs = qd.edges[e].vertices;
       const auto& lam = param.edge_lambda[e];
       if (lam.size() != vs.size()) fail("edge " + std::to_string(e) + " has no side parameter");
-      ids.resize(s - 1);
+      ids.resize(n - 1);
       size_t seg = 0;
-      for (int i = 1; i < s; ++i) {
-        const double l = static_cast<double>(i) / s;
+      for (int i = 1; i < n; ++i) {
+        const double l = static_cast<double>(i) / n;
         while (seg + 2 < vs.size() && lam[seg + 1] < l) ++seg;
         const double span = lam[seg + 1] - lam[seg];
         const double t = span > 0 ? std::clamp((l - lam[seg]) / span, 0.0, 1.0) : 0.0;
@@ -169,35 +183,39 @@ QuadResult extract_quads(const Surface& surface, const FieldResult& /*fields*/,
   const double tolerance = 1e-9;
   std::vector<std::array<int, 4>> quads;
   std::vector<int> quad_chart;
-  quads.reserve(nc * s * s);
-  std::vector<int> grid(static_cast<size_t>(s + 1) * (s + 1));
+  quads.reserve(total);
+  std::vector<int> grid;
   for (size_t c = 0; c < nc; ++c) {
     if ((c & 255) == 0) {
       ctx.check_cancelled();
       ctx.progress(static_cast<double>(c) / nc, "charts");
     }
     const Chart& ch = qd.charts[c];
-    auto at = [&](int i, int j) -> int& { return grid[static_cast<size_t>(j) * (s + 1) + i]; };
+    const int nu = count[ch.sides[0]], nv = count[ch.sides[1]];
+    grid.assign(static_cast<size_t>(nu + 1) * (nv + 1), -1);
+    auto at = [&](int i, int j) -> int& { return grid[static_cast<size_t>(j) * (nu + 1) + i]; };
     at(0, 0) = node_point(ch.corners[0]);
-    at(s, 0) = node_point(ch.corners[1]);
-    at(s, s) = node_point(ch.corners[2]);
-    at(0, s) = node_point(ch.corners[3]);
-    // Side k's t-th point (t in 1..s-1 from corner k) as edge point index.
+    at(nu, 0) = node_point(ch.corners[1]);
+    at(nu, nv) = node_point(ch.corners[2]);
+    at(0, nv) = node_point(ch.corners[3]);
+    // Side k's t-th point (t in 1..n-1 from corner k) as edge point index.
     auto side_point = [&](int k, int t) {
-      return edge_point(ch.sides[k], ch.reversed[k] ? s - t : t);
+      return edge_point(ch.sides[k], ch.reversed[k] ? count[ch.sides[k]] - t : t);
     };
-    for (int t = 1; t < s; ++t) {
+    for (int t = 1; t < nu; ++t) {
       at(t, 0) = side_point(0, t);
-      at(s, t) = side_point(1, t);
-      at(s - t, s) = side_point(2, t);
-      at(0, s - t) = side_point(3, t);
+      at(nu - t, nv) = side_point(2, t);
     }
-    if (s > 1) {
+    for (int t = 1; t < nv; ++t) {
+      at(nu, t) = side_point(1, t);
+      at(0, nv - t) = side_point(3, t);
+    }
+    if (nu > 1 && nv > 1) {
       ChartLocator locator(param, chart_faces[c], static_cast<int>(c));
       const ChartDomain& d = param.domains[c];
-      for (int j = 1; j < s; ++j)
-        for (int i = 1; i < s; ++i) {
-          const Vec2 x(d.width * i / s, d.height * j / s);
+      for (int j = 1; j < nv; ++j)
+        for (int i = 1; i < nu; ++i) {
+          const Vec2 x(d.width * i / nu, d.height * j / nv);
           std::array<double, 3> b{};
           const int f = locator.locate(x, b, tolerance);
           if (f < 0) {
@@ -213,8 +231,8 @@ QuadResult extract_quads(const Surface& surface, const FieldResult& /*fields*/,
         }
     }
     const bool ccw = param.chart_orientation[c] > 0;
-    for (int j = 0; j < s; ++j)
-      for (int i = 0; i < s; ++i) {
+    for (int j = 0; j < nv; ++j)
+      for (int i = 0; i < nu; ++i) {
         std::array<int, 4> q{at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)};
         if (!ccw) std::swap(q[1], q[3]);
         quads.push_back(q);

@@ -1,7 +1,8 @@
 #pragma once
-// Paper §6 / ALGORITHM.md §8: uniform subdivision of every chart into s x s
-// quads, shared sides and corners created once (watertight), points on the
-// input surface, output in input units.
+// Paper §6 / ALGORITHM.md §8: subdivision of every chart into a grid of
+// quads (s x s, or per-edge counts equal on opposite sides), shared sides and
+// corners created once (watertight), points on the input surface, output in
+// input units.
 #include <cstdint>
 #include <vector>
 
@@ -14,6 +15,9 @@ namespace wq {
 
 struct QuadOptions {
   int subdivision = 1;  // s: quads per chart side
+  // Quads along each quasi-dual edge (side_counts.h), equal on opposite
+  // sides of every chart; empty: s on every edge.
+  std::vector<int> edge_counts;
   // Refuse (LimitExceeded) to build more quads than this.
   uint64_t max_quads = 50'000'000;
 };
