@@ -500,7 +500,10 @@ bool relax_sides(const TriMesh& mesh, const ChartTopology& topo, const QuasiDual
     return false;
   }
   const Eigen::VectorXd x = lu.solve(rhs);
-  if (lu.info() != Eigen::Success || !x.allFinite()) return false;
+  if (lu.info() != Eigen::Success || !x.allFinite()) {
+    ctx.log().info("param: relaxation rejected (the solve failed or is not finite)");
+    return false;
+  }
 
   // Candidate state.
   ChartParameterization cand = p;
@@ -509,7 +512,11 @@ bool relax_sides(const TriMesh& mesh, const ChartTopology& topo, const QuasiDual
     for (size_t i = 1; i + 1 < vs.size(); ++i) cand.edge_lambda[e][i] = x[unknown[vs[i]]];
     // Lambda must stay strictly monotone along the side.
     for (size_t i = 1; i < vs.size(); ++i)
-      if (!(cand.edge_lambda[e][i] > cand.edge_lambda[e][i - 1])) return false;
+      if (!(cand.edge_lambda[e][i] > cand.edge_lambda[e][i - 1])) {
+        ctx.log().info("param: relaxation rejected (side parameter of quasi-dual edge {} not monotone at vertex {})",
+                       e, vs[i]);
+        return false;
+      }
   }
   std::vector<Vec2> interior(nv, Vec2::Zero());
   for (int v = 0; v < nv; ++v)
