@@ -171,7 +171,7 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
   const bool count_target = constraints.targets().target_case() == wavequad::v1::Targets::kQuads;
   // With s given every chart is s x s (the paper); otherwise the quads along
   // each strip of charts follow its length (ALGORITHM.md §8, per-edge counts).
-  const bool auto_counts = art.sizing.subdivision_rule != "given";
+  const bool auto_counts = options.subdivision() == 0;
   int count_corrections = 0;
   for (int round = 0;; ++round) {
     {

@@ -143,9 +143,6 @@ struct SizeField {
   // Energy terms of eq. 14 before and after the optimization.
   double curl_before = 0, curl_after = 0;
   double size_term = 0, smooth_term = 0, aniso_term = 0;
-  // Constant added to log mu and log eta so the chart density matches the
-  // targets (FieldOptions::normalize_chart_density); 0 when not applied.
-  double density_shift = 0;
 };
 
 struct FieldResult {

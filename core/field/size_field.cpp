@@ -276,7 +276,6 @@ SizeField optimize_size_field(const TriMesh& m, const EdgeFrames& fr, const Size
         sf.log_mu[e] = std::min(std::max(sf.log_mu[e] + shift, lo), hi);
         sf.log_eta[e] = std::min(std::max(sf.log_eta[e] + shift, lo), hi);
       }
-      sf.density_shift = shift;
     }
   }
   // Energy terms at the solution, and the curl with uniform sizes before.

@@ -72,6 +72,15 @@ struct QuasiDualEdge {
   bool on_feature = false;    // a feature polyline (or open boundary) segment
 };
 
+// Length of a quasi-dual edge's mesh path (unit frame).
+inline double path_length(const TriMesh& mesh, const QuasiDualEdge& edge) {
+  double length = 0;
+  for (size_t i = 1; i < edge.vertices.size(); ++i)
+    length += (mesh.point(mesh.vertex_handle(edge.vertices[i])) -
+               mesh.point(mesh.vertex_handle(edge.vertices[i - 1]))).norm();
+  return length;
+}
+
 struct Chart {
   std::array<int, 4> corners{};      // node ids, CCW seen from the normal
   std::array<int, 4> sides{};        // edge ids; side k joins corners k and k+1

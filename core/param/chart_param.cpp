@@ -301,13 +301,8 @@ std::vector<ChartDomain> chart_domains(const TriMesh& mesh, const FieldResult& f
     if (count[c] == 0) {
       // Every face of the Step 0 map is degenerate along u or v (a strip of
       // faces with all vertices on the chart's sides): the sides' lengths.
-      double side[4] = {0, 0, 0, 0};
-      for (int k = 0; k < 4; ++k) {
-        const auto& vs = qd.edges[qd.charts[c].sides[k]].vertices;
-        for (size_t i = 1; i < vs.size(); ++i)
-          side[k] += (to_eigen(mesh.point(mesh.vertex_handle(vs[i]))) -
-                      to_eigen(mesh.point(mesh.vertex_handle(vs[i - 1])))).norm();
-      }
+      double side[4];
+      for (int k = 0; k < 4; ++k) side[k] = path_length(mesh, qd.edges[qd.charts[c].sides[k]]);
       wsum[c] = 0.5 * (side[0] + side[2]);
       hsum[c] = 0.5 * (side[1] + side[3]);
       count[c] = 1;

@@ -34,12 +34,8 @@ SideClasses side_classes(const TriMesh& mesh, const ChartParameterization& param
       const int a = find_root(parent, ch.sides[k]), b = find_root(parent, ch.sides[k + 2]);
       if (a != b) parent[a] = b;
     }
-  std::vector<double> length(ne, 0.0);
-  for (int e = 0; e < ne; ++e) {
-    const auto& vs = qd.edges[e].vertices;
-    for (size_t i = 1; i < vs.size(); ++i)
-      length[e] += (mesh.point(mesh.vertex_handle(vs[i])) - mesh.point(mesh.vertex_handle(vs[i - 1]))).norm();
-  }
+  std::vector<double> length(ne);
+  for (int e = 0; e < ne; ++e) length[e] = path_length(mesh, qd.edges[e]);
   SideClasses out;
   out.class_of_edge.assign(ne, -1);
   std::vector<int> class_of_root(ne, -1);
