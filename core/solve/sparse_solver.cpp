@@ -1,5 +1,9 @@
 #include "core/solve/sparse_solver.h"
 
+#include <dlfcn.h>
+
+#include <mutex>
+
 #include <Eigen/SparseCholesky>
 #ifdef WAVEQUAD_HAVE_CHOLMOD
 #include <Eigen/CholmodSupport>
@@ -16,6 +20,28 @@ namespace {
 // tests/bench/bench_wave.cpp wave/factor/*), so only tiny systems, where a
 // factorization takes about a millisecond either way, go simplicial.
 constexpr int kSupernodalMinSize = 1000;
+
+// CHOLMOD's BLAS and OpenMP loops run on the calling thread only: jobs run in
+// parallel on the worker pool instead. OpenBLAS's own thread pool is shut
+// down by its fork handler even while another thread is inside a BLAS call,
+// which then waits forever (a server that forked a process while a worker
+// factorized hung in exec_blas_async), and on 2 cores its threads made the
+// wave's factorizations about 2x slower. Looked up at run time because the
+// BLAS behind libblas.so.3 is chosen by the system, and may not be OpenBLAS.
+void keep_libraries_on_this_thread() {
+  static std::once_flag blas_once;
+  std::call_once(blas_once, [] {
+    using SetThreads = void (*)(int);
+    if (auto set = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) set(1);
+  });
+  // OpenMP's thread count is per calling thread.
+  thread_local bool omp_set = false;
+  if (!omp_set) {
+    omp_set = true;
+    using SetThreads = void (*)(int);
+    if (auto set = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "omp_set_num_threads"))) set(1);
+  }
+}
 }  // namespace
 
 struct SparseSolver::Impl {
@@ -48,6 +74,7 @@ SparseSolver& SparseSolver::operator=(SparseSolver&&) noexcept = default;
 int SparseSolver::default_supernodal_min_size() { return kSupernodalMinSize; }
 
 void SparseSolver::analyze(const SparseMatrix& a) {
+  keep_libraries_on_this_thread();
   Impl& m = *impl_;
   SparseBackend want = m.options.backend;
   if (want == SparseBackend::Auto) {
@@ -84,6 +111,7 @@ void SparseSolver::analyze(const SparseMatrix& a) {
 }
 
 void SparseSolver::factorize(const SparseMatrix& a, const std::string& what) {
+  keep_libraries_on_this_thread();
   if (impl_->active == SparseBackend::Auto) analyze(a);
   const bool ok = impl_->visit([&](auto& s) {
     s.factorize(a);
@@ -95,6 +123,7 @@ void SparseSolver::factorize(const SparseMatrix& a, const std::string& what) {
 }
 
 Eigen::VectorXd SparseSolver::solve(const Eigen::VectorXd& b) const {
+  keep_libraries_on_this_thread();
   if (impl_->active == SparseBackend::Auto) throw NumericalFailure("sparse solve before factorization");
   return impl_->visit([&](auto& s) {
     Eigen::VectorXd x = s.solve(b);
@@ -104,6 +133,7 @@ Eigen::VectorXd SparseSolver::solve(const Eigen::VectorXd& b) const {
 }
 
 Eigen::MatrixXd SparseSolver::solve(const Eigen::MatrixXd& b) const {
+  keep_libraries_on_this_thread();
   if (impl_->active == SparseBackend::Auto) throw NumericalFailure("sparse solve before factorization");
   return impl_->visit([&](auto& s) {
     Eigen::MatrixXd x = s.solve(b);
