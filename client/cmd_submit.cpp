@@ -68,7 +68,7 @@ int run_submit(int argc, char** argv) {
       std::cout << job.name() << "\n";
       return int(kOk);
     }
-    v1::JobEvent end = follow_job(remote, job.name(), true, args.has("quiet"));
+    v1::JobEvent end = follow_job(remote, job.name(), true, args.has("quiet"), /*from_start=*/true);
     if (end.job().state() != v1::JOB_STATE_SUCCEEDED) return exit_code_for_job(end.job());
     if (!end.has_result()) {  // expired between the end and the event
       v1::GetResultRequest g;

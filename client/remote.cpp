@@ -162,10 +162,12 @@ void ProgressView::show(const v1::JobEvent& ev) {
   }
 }
 
-v1::JobEvent follow_job(const Remote& remote, const std::string& name, bool include_result, bool quiet) {
+v1::JobEvent follow_job(const Remote& remote, const std::string& name, bool include_result, bool quiet,
+                        bool from_start) {
   ProgressView view(quiet);
   int attempts = 0;
   std::optional<uint64_t> last_sequence;  // a reattach resumes after it
+  if (from_start) last_sequence = 0;
   for (;;) {
     auto ctx = remote.context(true);
     v1::WatchJobRequest req;
@@ -175,8 +177,12 @@ v1::JobEvent follow_job(const Remote& remote, const std::string& name, bool incl
     auto reader = remote.stub->WatchJob(ctx.get(), req);
     v1::JobEvent ev;
     bool got_any = false;
+    const bool replaying = last_sequence.has_value();
     while (reader->Read(&ev)) {
       got_any = true;
+      // On a replay the snapshot is ahead of the replayed events: they are
+      // shown instead, and the snapshot's sequence must not skip them.
+      if (replaying && ev.kind() == v1::JobEvent::KIND_SNAPSHOT) continue;
       last_sequence = ev.sequence();
       view.show(ev);
       if (ev.kind() == v1::JobEvent::KIND_FINISHED) {

@@ -68,9 +68,11 @@ class ProgressView {
 };
 
 // Follows a job to its end (reattaching when the stream breaks with
-// UNAVAILABLE), showing progress. Returns the FINISHED event.
+// UNAVAILABLE), showing progress. Returns the FINISHED event. With
+// from_start, every event the server keeps is shown, so a job that started
+// before the watch attached still shows all its stages.
 wavequad::v1::JobEvent follow_job(const Remote& remote, const std::string& name, bool include_result,
-                                  bool quiet = false);
+                                  bool quiet = false, bool from_start = false);
 
 // Writes the result's mesh (format by extension) and, if report_path is not
 // empty, the report as JSON.
