@@ -296,6 +296,7 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
     art.param = parameterize_charts(surface, art.fields, art.complex, popt.param, ctx);
     t.figure("charts", art.param.domains.size());
     t.figure("relaxation_rounds", art.param.relaxation_rounds);
+    t.figure("pinned_sides", art.param.pinned_sides);
     t.figure("used_fallback", art.param.used_fallback ? 1 : 0);
     t.done();
   }

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <sstream>
 #include <string>
 
@@ -354,10 +355,15 @@ ChartTransition make_transition(const QuasiDualComplex& qd, const std::vector<Ch
   return t;
 }
 
-// Counts faces whose orientation disagrees with their chart's (area below
-// -tol relative to the domain) and faces that are degenerate (|area| <= tol).
-std::pair<int, int> count_bad_faces(const ChartParameterization& p, double tol) {
-  int flipped = 0, degenerate = 0;
+// Faces per chart whose orientation disagrees with the chart's (area below
+// -tol relative to the domain) and that are degenerate (|area| <= tol).
+struct ChartBadFaces {
+  std::vector<int> flipped, degenerate;
+};
+ChartBadFaces bad_faces_per_chart(const ChartParameterization& p, double tol) {
+  ChartBadFaces b;
+  b.flipped.assign(p.domains.size(), 0);
+  b.degenerate.assign(p.domains.size(), 0);
   for (size_t f = 0; f < p.face_uv.size(); ++f) {
     const int c = p.face_chart[f];
     const auto& q = p.face_uv[f];
@@ -365,31 +371,33 @@ std::pair<int, int> count_bad_faces(const ChartParameterization& p, double tol) 
                             (q[1] - q[0]).y() * (q[2] - q[0]).x()) *
                      p.chart_orientation[c];
     const double ref = p.domains[c].width * p.domains[c].height;
-    if (!(a >= -tol * ref)) ++flipped;
-    else if (a <= tol * ref) ++degenerate;
+    if (!(a >= -tol * ref)) ++b.flipped[c];
+    else if (a <= tol * ref) ++b.degenerate[c];
   }
-  return {flipped, degenerate};
+  return b;
 }
 
-// Relaxation (ALGORITHM.md §7, with the chart sides kept on their mesh
-// paths): one global sparse system in which chart-interior vertices are
-// mean-value averages of their neighbours and side vertices (feature and
-// boundary sides included) slide along their side, balancing the
-// tangential component of their whole one-ring, with the neighbours in the
-// adjacent chart mapped through the transition of eq. 23. Corners stay.
-// Returns false (leaving `p` untouched) when the result fails the
-// acceptance test.
-bool relax_sides(const TriMesh& mesh, const ChartTopology& topo, const QuasiDualComplex& qd,
-                 const ParamOptions& options, ChartParameterization& p, StageContext& ctx) {
+// One solve of the relaxation (ALGORITHM.md §7, with the chart sides kept on
+// their mesh paths): chart-interior vertices are mean-value averages of
+// their neighbours and the side vertices of unpinned quasi-dual edges
+// (feature and boundary sides included) slide along their side, balancing
+// the tangential component of their whole one-ring, with the neighbours in
+// the adjacent chart mapped through the transition of eq. 23. Corners and
+// pinned sides stay at their current parameters. Returns false when the
+// system cannot be solved; else the candidate, whose interiors are the
+// Floater maps of its sides.
+bool solve_relaxation(const TriMesh& mesh, const ChartTopology& topo, const QuasiDualComplex& qd,
+                      const ChartParameterization& p, const std::vector<char>& pinned,
+                      ChartParameterization& cand, StageContext& ctx) {
   const int nv = static_cast<int>(mesh.n_vertices());
-  std::vector<int> unknown(nv, -1);  // first unknown of v (2 for interior, 1 for side)
+  std::vector<int> unknown(nv, -1);  // first unknown of v (2 for interior, 1 for a sliding side vertex)
   int n = 0;
   for (int v = 0; v < nv; ++v) {
     const VertexRole& r = topo.role[v];
     if (r.chart >= 0) {
       unknown[v] = n;
       n += 2;
-    } else if (r.edge >= 0) {
+    } else if (r.edge >= 0 && !pinned[r.edge]) {
       unknown[v] = n;
       n += 1;
     }
@@ -410,7 +418,11 @@ bool relax_sides(const TriMesh& mesh, const ChartTopology& topo, const QuasiDual
       if (side < 0) throw NumericalFailure("param: relaxation met a side outside its chart");
       const Vec2 c0 = scaled(d, unit_corner(side));
       const Vec2 dir = scaled(d, unit_corner(side + 1) - unit_corner(side));
-      if (topo.side_reversed[c][side]) {
+      const bool reversed = topo.side_reversed[c][side];
+      if (pinned[r.edge]) {
+        const double l = p.edge_lambda[r.edge][r.index];
+        e.constant = c0 + (reversed ? 1.0 - l : l) * dir;
+      } else if (reversed) {
         e.constant = c0 + dir;
         e.terms.push_back({unknown[v], -dir});
       } else {
@@ -499,19 +511,11 @@ bool relax_sides(const TriMesh& mesh, const ChartTopology& topo, const QuasiDual
     ctx.log().info("param: relaxation rejected (the solve failed or is not finite)");
     return false;
   }
-
-  // Candidate state.
-  ChartParameterization cand = p;
+  cand = p;
   for (size_t e = 0; e < qd.edges.size(); ++e) {
+    if (pinned[e]) continue;
     const auto& vs = qd.edges[e].vertices;
     for (size_t i = 1; i + 1 < vs.size(); ++i) cand.edge_lambda[e][i] = x[unknown[vs[i]]];
-    // Lambda must stay strictly monotone along the side.
-    for (size_t i = 1; i < vs.size(); ++i)
-      if (!(cand.edge_lambda[e][i] > cand.edge_lambda[e][i - 1])) {
-        ctx.log().info("param: relaxation rejected (side parameter of quasi-dual edge {} not monotone at vertex {})",
-                       e, vs[i]);
-        return false;
-      }
   }
   std::vector<Vec2> interior(nv, Vec2::Zero());
   for (int v = 0; v < nv; ++v)
@@ -520,15 +524,63 @@ bool relax_sides(const TriMesh& mesh, const ChartTopology& topo, const QuasiDual
       interior[v] = Vec2(x[unknown[v]] / d.width, x[unknown[v] + 1] / d.height);
     }
   fill_face_uv(mesh, topo, qd, cand.edge_lambda, interior, p.domains, p.domains, cand);
-  const auto before = count_bad_faces(p, options.flip_tolerance);
-  const auto after = count_bad_faces(cand, options.flip_tolerance);
-  if (after.first > 0 || after.second > before.second) {
-    ctx.log().info("param: relaxation rejected ({} flipped, {} degenerate faces)", after.first,
-                   after.second);
-    return false;
-  }
-  p = std::move(cand);
   return true;
+}
+
+// The relaxation behind the acceptance test (ALGORITHM.md §7), per side
+// rather than all or nothing: a quasi-dual edge whose side parameter comes
+// out non-monotone, and every side of a chart that gains flipped or
+// degenerate faces, is pinned at its Step 0 parameters, and the rest is
+// solved again, up to max_relaxation_rounds solves. Interiors are Floater
+// maps of their sides, so monotone sides leave only the faces with all
+// corners on the boundary to check. Returns false (leaving `p` untouched)
+// when no side could slide.
+bool relax_sides(const TriMesh& mesh, const ChartTopology& topo, const QuasiDualComplex& qd,
+                 const ParamOptions& options, ChartParameterization& p, StageContext& ctx) {
+  const size_t ne = qd.edges.size();
+  std::vector<char> pinned(ne, 0);
+  const ChartBadFaces before = bad_faces_per_chart(p, options.flip_tolerance);
+  for (int round = 1; round <= options.max_relaxation_rounds; ++round) {
+    ChartParameterization cand;
+    if (!solve_relaxation(mesh, topo, qd, p, pinned, cand, ctx)) return false;
+    int newly_pinned = 0;
+    for (size_t e = 0; e < ne; ++e) {
+      if (pinned[e]) continue;
+      const auto& l = cand.edge_lambda[e];
+      for (size_t i = 1; i < l.size(); ++i)
+        if (!(l[i] > l[i - 1])) {
+          pinned[e] = 1;
+          ++newly_pinned;
+          break;
+        }
+    }
+    if (newly_pinned == 0) {
+      const ChartBadFaces after = bad_faces_per_chart(cand, options.flip_tolerance);
+      for (size_t c = 0; c < qd.charts.size(); ++c) {
+        if (after.flipped[c] == 0 && after.degenerate[c] <= before.degenerate[c]) continue;
+        for (int k = 0; k < 4; ++k) {
+          const int e = qd.charts[c].sides[k];
+          if (!pinned[e]) {
+            pinned[e] = 1;
+            ++newly_pinned;
+          }
+        }
+      }
+    }
+    const int total_pinned = static_cast<int>(std::count(pinned.begin(), pinned.end(), 1));
+    if (newly_pinned == 0) {
+      cand.relaxation_rounds = round;
+      cand.pinned_sides = total_pinned;
+      p = std::move(cand);
+      ctx.log().info("param: relaxation accepted after {} solve(s), {} of {} quasi-dual edges kept at Step 0",
+                     round, total_pinned, ne);
+      return true;
+    }
+    if (total_pinned == static_cast<int>(ne)) break;
+  }
+  ctx.log().info("param: relaxation rejected (no side slides monotonically within {} solves)",
+                 options.max_relaxation_rounds);
+  return false;
 }
 
 }  // namespace
@@ -570,19 +622,17 @@ ChartParameterization parameterize_charts(const Surface& surface, const FieldRes
                                       inc.chart[1], inc.side[1]);
     }
   }
-  const auto step0_bad = count_bad_faces(p, options.flip_tolerance);
-  if (step0_bad.first > 0) {
+  const ChartBadFaces step0_bad = bad_faces_per_chart(p, options.flip_tolerance);
+  const int step0_flipped = std::accumulate(step0_bad.flipped.begin(), step0_bad.flipped.end(), 0);
+  if (step0_flipped > 0) {
     std::ostringstream msg;
-    msg << "param: the Step 0 map has " << step0_bad.first << " flipped faces";
+    msg << "param: the Step 0 map has " << step0_flipped << " flipped faces";
     throw NumericalFailure(msg.str());
   }
   p.used_fallback = true;
   if (options.relax && options.max_relaxation_rounds > 0) {
     ctx.progress(0.6, "relaxation");
-    if (relax_sides(mesh, topo, complex, options, p, ctx)) {
-      p.relaxation_rounds = 1;
-      p.used_fallback = false;
-    }
+    if (relax_sides(mesh, topo, complex, options, p, ctx)) p.used_fallback = false;
   }
   ctx.progress(1.0, "done");
   return p;

@@ -68,7 +68,8 @@ struct ChartParameterization {
   // +1 when the chart's corners run CCW seen from the surface normal (the
   // map preserves orientation), -1 when they run CW.
   std::vector<int> chart_orientation;
-  int relaxation_rounds = 0;
+  int relaxation_rounds = 0;  // solves of the accepted relaxation
+  int pinned_sides = 0;       // quasi-dual edges the relaxation kept at Step 0
   bool used_fallback = false;
 };
 
