@@ -315,6 +315,8 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
     t.figure("quads", art.quads.mesh.n_faces());
     t.figure("vertices", art.quads.mesh.n_vertices());
     t.figure("subdivision", s);
+    t.figure("smoothing_moves", art.quads.smoothing.moves);
+    t.figure("smoothing_refused", art.quads.smoothing.refused);
     t.done();
   }
   // 7. report: the quality figures of the output against the input and the

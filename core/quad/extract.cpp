@@ -89,9 +89,56 @@ class ChartLocator {
 
 [[noreturn]] void fail(const std::string& what) { throw NumericalFailure("quads: " + what); }
 
+// Smooths the assembled quads (smooth.h): nodes on features and open
+// boundaries stay, points of feature and boundary sides slide along their
+// side's mesh path, every other point moves on the surface.
+QuadSmoothStats smooth(const Surface& surface, const FieldResult& fields, const QuasiDualComplex& qd,
+                       const std::vector<int>& node_vertex, const std::vector<std::vector<int>>& edge_points,
+                       const std::vector<std::array<int, 4>>& quads, std::vector<Vec3>& points,
+                       std::vector<int>& vertex_face, const QuadSmoothOptions& options, StageContext& ctx) {
+  if (options.iterations <= 0) return {};
+  const TriMesh& mesh = surface.mesh;
+  QuadSmoothInput in;
+  in.mesh = &mesh;
+  in.points = &points;
+  in.vertex_face = &vertex_face;
+  in.quads = &quads;
+  in.constraints.assign(points.size(), SmoothConstraint{});
+  for (size_t nd = 0; nd < qd.nodes.size(); ++nd) {
+    if (node_vertex[nd] < 0) continue;
+    const auto vh = mesh.vertex_handle(qd.nodes[nd].vertex);
+    const bool on_feature = static_cast<size_t>(vh.idx()) < fields.features.vertex_is_feature.size() &&
+                            fields.features.vertex_is_feature[vh.idx()];
+    if (on_feature || mesh.is_boundary(vh)) in.constraints[node_vertex[nd]].kind = SmoothConstraint::Fixed;
+  }
+  for (size_t e = 0; e < qd.edges.size(); ++e) {
+    const QuasiDualEdge& edge = qd.edges[e];
+    if (!edge.on_feature || edge_points[e].empty()) continue;
+    const int path = static_cast<int>(in.path_points.size());
+    std::vector<Vec3> poly;
+    std::vector<int> faces;
+    for (size_t i = 0; i < edge.vertices.size(); ++i) {
+      const auto va = mesh.vertex_handle(edge.vertices[i]);
+      poly.push_back(to_eigen(mesh.point(va)));
+      if (i + 1 == edge.vertices.size()) break;
+      auto h = mesh.find_halfedge(va, mesh.vertex_handle(edge.vertices[i + 1]));
+      if (mesh.is_boundary(h)) h = mesh.opposite_halfedge_handle(h);
+      faces.push_back(mesh.face_handle(h).idx());
+    }
+    std::vector<int> ids{node_vertex[edge.from]};
+    ids.insert(ids.end(), edge_points[e].begin(), edge_points[e].end());
+    ids.push_back(node_vertex[edge.to]);
+    for (size_t i = 1; i + 1 < ids.size(); ++i) in.constraints[ids[i]] = {SmoothConstraint::OnPath, path};
+    in.path_polylines.push_back(std::move(poly));
+    in.path_segment_faces.push_back(std::move(faces));
+    in.path_points.push_back(std::move(ids));
+  }
+  return smooth_quads(in, options, ctx);
+}
+
 }  // namespace
 
-QuadResult extract_quads(const Surface& surface, const FieldResult& /*fields*/,
+QuadResult extract_quads(const Surface& surface, const FieldResult& fields,
                          const ChartParameterization& param, const QuadOptions& options,
                          StageContext& ctx) {
   const TriMesh& mesh = surface.mesh;
@@ -265,6 +312,8 @@ QuadResult extract_quads(const Surface& surface, const FieldResult& /*fields*/,
            ") use one edge in the same direction: non-manifold or misoriented");
 
   QuadResult out;
+  out.smoothing = smooth(surface, fields, qd, node_vertex, edge_points, quads, points, vertex_face,
+                         options.smoothing, ctx);
   QuadMesh& qm = out.mesh;
   qm.reserve(points.size(), points.size() * 2, quads.size());
   std::vector<QuadMesh::VertexHandle> vh(points.size());

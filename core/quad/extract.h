@@ -10,6 +10,7 @@
 #include "core/mesh/surface.h"
 #include "core/msc/quasi_dual.h"
 #include "core/param/chart_param.h"
+#include "core/quad/smooth.h"
 
 namespace wq {
 
@@ -20,6 +21,7 @@ struct QuadOptions {
   std::vector<int> edge_counts;
   // Refuse (LimitExceeded) to build more quads than this.
   uint64_t max_quads = 50'000'000;
+  QuadSmoothOptions smoothing;
 };
 
 struct QuadResult {
@@ -27,6 +29,7 @@ struct QuadResult {
   // Per output vertex: the mesh face it lies on, for the report's distances.
   std::vector<int> vertex_face;
   std::vector<int> quad_chart;  // per quad
+  QuadSmoothStats smoothing;
 };
 
 // Throws NumericalFailure with the reason when the result would not be an

@@ -7,7 +7,7 @@
 #include <Eigen/Core>
 
 #include "core/mesh/surface.h"
-#include "core/report/closest_point.h"
+#include "core/mesh/closest_point.h"
 #include "wavequad/v1/report.pb.h"
 
 namespace wq {

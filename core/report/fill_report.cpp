@@ -5,7 +5,7 @@
 #include <sstream>
 
 #include "core/common/errors.h"
-#include "core/report/closest_point.h"
+#include "core/mesh/closest_point.h"
 #include "core/report/statistics.h"
 
 namespace wq {

@@ -9,7 +9,7 @@
 #include "core/field/fields.h"
 #include "core/mesh/surface.h"
 #include "core/param/chart_param.h"
-#include "core/report/closest_point.h"
+#include "core/mesh/closest_point.h"
 #include "wavequad/v1/report.pb.h"
 
 namespace wq {

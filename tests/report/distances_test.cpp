@@ -7,7 +7,7 @@
 #include <Eigen/Geometry>
 
 #include "core/mesh/primitives.h"
-#include "core/report/closest_point.h"
+#include "core/mesh/closest_point.h"
 #include "core/report/distances.h"
 #include "report_test_meshes.h"
 

@@ -445,7 +445,9 @@ TEST(ReportRecount, EdgeLengthRatioFitError) {
   EXPECT_NEAR(fe.error().mean(), mean, tol);
   EXPECT_NEAR(fe.error().min(), sorted.front(), tol);
   EXPECT_NEAR(fe.error().max(), sorted.back(), tol);
-  EXPECT_NEAR(fe.error().median(), rank(0.5), tol);
+  const size_t half = sorted.size() / 2;
+  const double median = sorted.size() % 2 ? sorted[half] : 0.5 * (sorted[half - 1] + sorted[half]);
+  EXPECT_NEAR(fe.error().median(), median, tol);
   EXPECT_NEAR(fe.error().p90(), rank(0.9), tol);
   EXPECT_NEAR(fe.abs_error().max(), abs_max, tol);
   EXPECT_EQ(fe.hist().lower(), -1.0);

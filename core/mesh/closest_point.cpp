@@ -1,4 +1,4 @@
-#include "core/report/closest_point.h"
+#include "core/mesh/closest_point.h"
 
 #include <algorithm>
 #include <numeric>

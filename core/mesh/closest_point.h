@@ -1,7 +1,8 @@
 #pragma once
 // Exact closest-point queries against sets of triangles, segments or points
 // through a bounding-volume hierarchy (OpenMesh has none). The report's
-// distances, feature alignment and nearest-input-vertex lookups use it.
+// distances, feature alignment and nearest-input-vertex lookups and the quad
+// smoothing's projection onto the input use it.
 #include <array>
 #include <limits>
 #include <vector>

@@ -1,0 +1,139 @@
+#include "core/quad/smooth.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <Eigen/Geometry>
+
+#include "core/common/errors.h"
+#include "core/mesh/closest_point.h"
+
+namespace wq {
+
+namespace {
+
+using Vec3 = Eigen::Vector3d;
+
+// Scaled Jacobian of corner k of quad p (CCW about n).
+double corner_scaled_jacobian(const std::array<Vec3, 4>& p, int k, const Vec3& n) {
+  const Vec3 a = p[(k + 1) & 3] - p[k], b = p[(k + 3) & 3] - p[k];
+  const double la = a.norm(), lb = b.norm();
+  if (!(la > 0) || !(lb > 0)) return -1;
+  return a.cross(b).dot(n) / (la * lb);
+}
+
+}  // namespace
+
+QuadSmoothStats smooth_quads(QuadSmoothInput& in, const QuadSmoothOptions& options, StageContext& ctx) {
+  QuadSmoothStats stats;
+  if (options.iterations <= 0) return stats;
+  const TriMesh& mesh = *in.mesh;
+  std::vector<Vec3>& pts = *in.points;
+  std::vector<int>& vface = *in.vertex_face;
+  const auto& quads = *in.quads;
+  const size_t n = pts.size();
+  if (in.constraints.size() != n || vface.size() != n)
+    throw InvalidInput("quad smoothing: constraints or faces do not match the points");
+
+  std::vector<Vec3> face_normal(mesh.n_faces());
+  std::vector<TriangleTree::Primitive> tris(mesh.n_faces());
+  for (auto f : mesh.faces()) {
+    int k = 0;
+    for (auto v : mesh.fv_range(f)) tris[f.idx()][k++] = to_eigen(mesh.point(v));
+    face_normal[f.idx()] = (tris[f.idx()][1] - tris[f.idx()][0]).cross(tris[f.idx()][2] - tris[f.idx()][0]).normalized();
+  }
+  const TriangleTree tree(std::move(tris));
+
+  // Quad-edge neighbours and incident quads per point.
+  std::vector<std::vector<int>> neighbours(n), incident(n);
+  for (size_t q = 0; q < quads.size(); ++q)
+    for (int k = 0; k < 4; ++k) {
+      const int a = quads[q][k], b = quads[q][(k + 1) & 3];
+      incident[a].push_back(static_cast<int>(q));
+      neighbours[a].push_back(b);
+      neighbours[b].push_back(a);
+    }
+  for (auto& nb : neighbours) {
+    std::sort(nb.begin(), nb.end());
+    nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
+  }
+  // Each path point's neighbours along its path.
+  std::vector<std::array<int, 2>> along(n, {-1, -1});
+  for (size_t e = 0; e < in.path_points.size(); ++e) {
+    const auto& ids = in.path_points[e];
+    for (size_t i = 1; i + 1 < ids.size(); ++i) along[ids[i]] = {ids[i - 1], ids[i + 1]};
+  }
+
+  auto worst_corner = [&](int v) {
+    double worst = std::numeric_limits<double>::infinity();
+    for (int q : incident[v]) {
+      std::array<Vec3, 4> p;
+      for (int k = 0; k < 4; ++k) p[k] = pts[quads[q][k]];
+      for (int k = 0; k < 4; ++k)
+        worst = std::min(worst, corner_scaled_jacobian(p, k, face_normal[vface[quads[q][k]]]));
+    }
+    return worst;
+  };
+
+  for (int it = 0; it < options.iterations; ++it) {
+    ctx.check_cancelled();
+    long moved = 0;
+    for (size_t i = 0; i < n; ++i) {
+      const int v = static_cast<int>(i);
+      const SmoothConstraint& c = in.constraints[v];
+      if (c.kind == SmoothConstraint::Fixed || neighbours[v].empty()) continue;
+      Vec3 target = Vec3::Zero();
+      Vec3 projected;
+      int face = -1;
+      if (c.kind == SmoothConstraint::OnPath) {
+        if (along[v][0] < 0 || along[v][1] < 0) continue;
+        target = 0.5 * (pts[along[v][0]] + pts[along[v][1]]);
+        const auto& poly = in.path_polylines[c.path];
+        double best = std::numeric_limits<double>::infinity();
+        for (size_t s = 0; s + 1 < poly.size(); ++s) {
+          const Vec3 q = closest_point_on_segment(target, poly[s], poly[s + 1]);
+          const double d = (q - target).squaredNorm();
+          if (d < best) {
+            best = d;
+            projected = q;
+            face = in.path_segment_faces[c.path][s];
+          }
+        }
+      } else {
+        for (int k : neighbours[v]) target += pts[k];
+        target /= static_cast<double>(neighbours[v].size());
+        const double step = (target - pts[v]).norm();
+        const ClosestHit hit = tree.closest(target, 1.01 * step + 1e-12);
+        // A hit on a face turned away (the other side of a thin wall) is no
+        // move on this side of the surface.
+        if (hit.index < 0 || face_normal[hit.index].dot(face_normal[vface[v]]) < 0.5) {
+          ++stats.refused;
+          continue;
+        }
+        projected = hit.point;
+        face = hit.index;
+      }
+      if (face < 0 || (projected - pts[v]).squaredNorm() <= 1e-24) continue;
+      const double before = worst_corner(v);
+      const Vec3 old_point = pts[v];
+      const int old_face = vface[v];
+      pts[v] = projected;
+      vface[v] = face;
+      const double after = worst_corner(v);
+      if (after < std::min(before, options.min_scaled_jacobian)) {
+        pts[v] = old_point;
+        vface[v] = old_face;
+        ++stats.refused;
+        continue;
+      }
+      ++moved;
+    }
+    stats.moves += moved;
+    stats.iterations = it + 1;
+    if (moved == 0) break;
+  }
+  return stats;
+}
+
+}  // namespace wq

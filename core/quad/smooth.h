@@ -1,0 +1,55 @@
+#pragma once
+// Smoothing of the extracted quads on the input surface. The charts' maps
+// meet along quasi-dual edges that are mesh paths and are relaxed only by
+// sliding along them (no migration), so grid lines kink where charts meet and
+// a chart whose 3D shape is far from its rectangle squeezes quads until a few
+// fold. Each vertex moves toward the mean of its quad-edge neighbours (which
+// keeps any affine grid, so anisotropic and graded sizes survive): free
+// vertices on the surface, vertices of feature and boundary sides along
+// their side's path; feature and boundary nodes stay. A move is kept only if
+// it does not turn a corner of its quads below the quality it had or the
+// floor below.
+#include <array>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "core/common/context.h"
+#include "core/mesh/surface.h"
+
+namespace wq {
+
+struct QuadSmoothOptions {
+  int iterations = 10;  // 0 = off
+  // A move may lower its quads' worst scaled Jacobian, but not below this.
+  double min_scaled_jacobian = 0.2;
+};
+
+// Where an output vertex may go.
+struct SmoothConstraint {
+  enum Kind { Free, OnPath, Fixed } kind = Free;
+  int path = -1;  // OnPath: index into `paths`
+};
+
+struct QuadSmoothInput {
+  const TriMesh* mesh = nullptr;                 // the surface the points lie on (unit frame)
+  std::vector<Eigen::Vector3d>* points = nullptr;  // moved in place
+  std::vector<int>* vertex_face = nullptr;       // per point, updated with it
+  const std::vector<std::array<int, 4>>* quads = nullptr;
+  std::vector<SmoothConstraint> constraints;     // per point
+  // Per path: its polyline (mesh vertex positions), a mesh face beside each
+  // of its segments, and its points in order, including the points at its
+  // two ends.
+  std::vector<std::vector<Eigen::Vector3d>> path_polylines;
+  std::vector<std::vector<int>> path_segment_faces;
+  std::vector<std::vector<int>> path_points;
+};
+
+struct QuadSmoothStats {
+  int iterations = 0;
+  long moves = 0, refused = 0;
+};
+
+QuadSmoothStats smooth_quads(QuadSmoothInput& in, const QuadSmoothOptions& options, StageContext& ctx);
+
+}  // namespace wq

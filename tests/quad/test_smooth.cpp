@@ -1,0 +1,174 @@
+// Quad smoothing on the input surface (core/quad/smooth.h): an affine grid is
+// a fixed point (anisotropic sizes survive), a jittered grid straightens, a
+// folded quad unfolds, points stay on the surface and on their paths, and
+// fixed points stay.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include <Eigen/Geometry>
+
+#include "core/quad/smooth.h"
+
+namespace wq {
+namespace {
+
+using Vec3 = Eigen::Vector3d;
+
+// The plane z = 0 over [0, 1] x [0, 1], n x n squares cut into triangles.
+TriMesh flat_square(int n) {
+  TriMesh m;
+  std::vector<TriMesh::VertexHandle> v;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) v.push_back(m.add_vertex(TriMesh::Point(double(i) / n, double(j) / n, 0)));
+  auto at = [&](int i, int j) { return v[j * (n + 1) + i]; };
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      m.add_face(at(i, j), at(i + 1, j), at(i + 1, j + 1));
+      m.add_face(at(i, j), at(i + 1, j + 1), at(i, j + 1));
+    }
+  return m;
+}
+
+// An nu x nv grid of quads over [0, 1]^2 (CCW about +z), its boundary as
+// four paths, the four corners fixed.
+struct GridCase {
+  TriMesh mesh = flat_square(8);
+  int nu, nv;
+  std::vector<Vec3> points;
+  std::vector<int> faces;
+  std::vector<std::array<int, 4>> quads;
+  QuadSmoothInput input;
+
+  GridCase(int nu_, int nv_) : nu(nu_), nv(nv_) {
+    for (int j = 0; j <= nv; ++j)
+      for (int i = 0; i <= nu; ++i) points.emplace_back(double(i) / nu, double(j) / nv, 0);
+    // Any face of the flat square carries the +z normal, which is all the
+    // smoothing reads from a point's face on a plane.
+    faces.assign(points.size(), 0);
+    for (int j = 0; j < nv; ++j)
+      for (int i = 0; i < nu; ++i) quads.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
+    input.mesh = &mesh;
+    input.points = &points;
+    input.vertex_face = &faces;
+    input.quads = &quads;
+    input.constraints.assign(points.size(), SmoothConstraint{});
+    for (int c : {id(0, 0), id(nu, 0), id(nu, nv), id(0, nv)}) input.constraints[c].kind = SmoothConstraint::Fixed;
+    add_path({id(0, 0), id(nu, 0)}, [&](int t) { return id(t, 0); }, nu);
+    add_path({id(nu, 0), id(nu, nv)}, [&](int t) { return id(nu, t); }, nv);
+    add_path({id(0, nv), id(nu, nv)}, [&](int t) { return id(t, nv); }, nu);
+    add_path({id(0, 0), id(0, nv)}, [&](int t) { return id(0, t); }, nv);
+  }
+  int id(int i, int j) const { return j * (nu + 1) + i; }
+  template <class F>
+  void add_path(std::array<int, 2> ends, F point, int n) {
+    const int path = int(input.path_points.size());
+    input.path_polylines.push_back({points[ends[0]], points[ends[1]]});
+    input.path_segment_faces.push_back({0});
+    std::vector<int> ids;
+    for (int t = 0; t <= n; ++t) {
+      ids.push_back(point(t));
+      if (t > 0 && t < n) input.constraints[point(t)] = {SmoothConstraint::OnPath, path};
+    }
+    input.path_points.push_back(ids);
+  }
+};
+
+double worst_angle_deviation(const std::vector<Vec3>& p, const std::vector<std::array<int, 4>>& quads) {
+  double worst = 0;
+  for (const auto& q : quads)
+    for (int k = 0; k < 4; ++k) {
+      const Vec3 a = p[q[(k + 1) & 3]] - p[q[k]], b = p[q[(k + 3) & 3]] - p[q[k]];
+      const double angle = std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * 180 / M_PI;
+      worst = std::max(worst, std::abs(angle - 90));
+    }
+  return worst;
+}
+
+TEST(QuadSmooth, AnisotropicAffineGridIsAFixedPoint) {
+  GridCase g(5, 8);  // quads 0.2 x 0.125
+  const std::vector<Vec3> before = g.points;
+  StageContext ctx;
+  smooth_quads(g.input, QuadSmoothOptions{}, ctx);
+  for (size_t i = 0; i < before.size(); ++i) EXPECT_LT((g.points[i] - before[i]).norm(), 1e-12) << "point " << i;
+}
+
+TEST(QuadSmooth, JitteredGridStraightensOnThePlaneAndItsPaths) {
+  GridCase g(6, 6);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> jitter(-0.04, 0.04);
+  for (size_t i = 0; i < g.points.size(); ++i) {
+    const auto& c = g.input.constraints[i];
+    if (c.kind == SmoothConstraint::Fixed) continue;
+    Vec3& p = g.points[i];
+    const Vec3 d(jitter(rng), jitter(rng), 0);
+    // Path points move along their side only.
+    if (c.kind == SmoothConstraint::OnPath) {
+      const auto& side = g.input.path_polylines[c.path];
+      const Vec3 along = (side[1] - side[0]).normalized();
+      p += d.dot(along) * along;
+    } else {
+      p += d;
+    }
+  }
+  const std::vector<Vec3> corners = {g.points[g.id(0, 0)], g.points[g.id(6, 0)], g.points[g.id(6, 6)],
+                                     g.points[g.id(0, 6)]};
+  const double before = worst_angle_deviation(g.points, g.quads);
+  StageContext ctx;
+  QuadSmoothOptions o;
+  o.iterations = 50;
+  const QuadSmoothStats st = smooth_quads(g.input, o, ctx);
+  const double after = worst_angle_deviation(g.points, g.quads);
+  EXPECT_GT(st.moves, 0);
+  EXPECT_LT(after, 0.25 * before) << "before " << before << " deg, after " << after << " deg";
+  for (size_t i = 0; i < g.points.size(); ++i) {
+    EXPECT_NEAR(g.points[i].z(), 0.0, 1e-15) << "point " << i << " left the plane";
+    const auto& c = g.input.constraints[i];
+    if (c.kind == SmoothConstraint::OnPath) {
+      const Vec3 a = g.input.path_polylines[c.path][0], b = g.input.path_polylines[c.path][1];
+      EXPECT_LT((g.points[i] - a).cross((b - a).normalized()).norm(), 1e-12) << "point " << i << " left its side";
+    }
+  }
+  EXPECT_EQ(g.points[g.id(0, 0)], corners[0]);
+  EXPECT_EQ(g.points[g.id(6, 0)], corners[1]);
+  EXPECT_EQ(g.points[g.id(6, 6)], corners[2]);
+  EXPECT_EQ(g.points[g.id(0, 6)], corners[3]);
+}
+
+TEST(QuadSmooth, FoldedQuadUnfolds) {
+  GridCase g(3, 3);
+  // Push interior point (1,1) past (2,2): the quads around it fold.
+  g.points[g.id(1, 1)] = Vec3(0.75, 0.75, 0);
+  auto worst_jacobian = [&] {
+    double w = 1;
+    for (const auto& q : g.quads)
+      for (int k = 0; k < 4; ++k) {
+        const Vec3 a = g.points[q[(k + 1) & 3]] - g.points[q[k]], b = g.points[q[(k + 3) & 3]] - g.points[q[k]];
+        w = std::min(w, a.cross(b).z() / (a.norm() * b.norm()));
+      }
+    return w;
+  };
+  ASSERT_LT(worst_jacobian(), 0.0);
+  StageContext ctx;
+  QuadSmoothOptions o;
+  o.iterations = 50;
+  smooth_quads(g.input, o, ctx);
+  EXPECT_GT(worst_jacobian(), 0.9);
+}
+
+TEST(QuadSmooth, ZeroIterationsMovesNothingAndMismatchedInputIsRefused) {
+  GridCase g(4, 4);
+  g.points[g.id(2, 2)] += Vec3(0.05, 0, 0);
+  const std::vector<Vec3> before = g.points;
+  StageContext ctx;
+  QuadSmoothOptions off;
+  off.iterations = 0;
+  smooth_quads(g.input, off, ctx);
+  EXPECT_EQ(g.points, before);
+  g.input.constraints.pop_back();
+  EXPECT_ANY_THROW(smooth_quads(g.input, QuadSmoothOptions{}, ctx));
+}
+
+}  // namespace
+}  // namespace wq
