@@ -30,3 +30,5 @@ add_library(wavequad_core STATIC ${CMAKE_CURRENT_SOURCE_DIR}/pipeline.cpp)
 target_include_directories(wavequad_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(wavequad_core PRIVATE ${WAVEQUAD_WARNINGS})
 target_link_libraries(wavequad_core PUBLIC wavequad_report)
+# The report names the build that made it.
+target_compile_definitions(wavequad_core PRIVATE WAVEQUAD_VERSION="${PROJECT_VERSION}")

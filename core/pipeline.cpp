@@ -330,6 +330,7 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
     in.wave = &art.wave;
     in.complex = &art.complex;
     in.param = &art.param;
+    in.version = WAVEQUAD_VERSION;
     in.quads = &art.quads;
     in.constraints = &constraints;
     in.options = &options;

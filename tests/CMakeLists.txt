@@ -19,7 +19,8 @@ function(wavequad_test_dir dir lib)
   target_compile_definitions(test_${dir} PRIVATE
     WAVEQUAD_SHARED_MESHES="${WAVEQUAD_SHARED_MESHES}"
     WAVEQUAD_TEST_DATA="${WAVEQUAD_TEST_DATA}"
-    WAVEQUAD_BINARY_DIR="${PROJECT_BINARY_DIR}")
+    WAVEQUAD_BINARY_DIR="${PROJECT_BINARY_DIR}"
+    WAVEQUAD_VERSION="${PROJECT_VERSION}")
   target_link_libraries(test_${dir} PRIVATE ${lib} GTest::gtest GTest::gtest_main)
   set(labels ${dir})
   if(dir STREQUAL "pipeline")

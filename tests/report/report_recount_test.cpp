@@ -105,6 +105,7 @@ TEST(ReportRecount, StagesInPipelineOrderEndingWithTheReport) {
     EXPECT_EQ(rep.stages(int(i)).name(), kStages[i]);
     EXPECT_GE(rep.stages(int(i)).seconds(), 0.0);
   }
+  EXPECT_EQ(rep.version(), WAVEQUAD_VERSION);  // the project's version, from CMake
   const auto& figs = rep.stages(int(kStages.size()) - 1).figures();
   ASSERT_TRUE(figs.count("singularities"));
   EXPECT_EQ(figs.at("singularities"), double(rep.singularities().count()));
