@@ -173,10 +173,29 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
   // each strip of charts follow its length (ALGORITHM.md §8, per-edge counts).
   const bool auto_counts = options.subdivision() == 0;
   int count_corrections = 0;
+  const uint64_t refined_vertex_limit = fopt.max_refined_vertices;
+  uint64_t first_round_vertices = 0;
+  std::string repair_failure;  // why the charts failed, while a repair round runs
   for (int round = 0;; ++round) {
     {
       StageTimer t(ctx, report, "fields");
-      art.fields = compute_fields(surface, working, fopt, ctx);
+      if (round == 0) {
+        fopt.max_refined_vertices = refined_vertex_limit;
+        repair_failure.clear();
+      } else {
+        fopt.max_refined_vertices = std::min<uint64_t>(
+            refined_vertex_limit, uint64_t(popt.repair_max_growth * double(first_round_vertices)));
+      }
+      try {
+        art.fields = compute_fields(surface, working, fopt, ctx);
+      } catch (const LimitExceeded&) {
+        if (repair_failure.empty()) throw;
+        std::ostringstream msg;
+        msg << repair_failure << "; repairing them would refine the surface past " << fopt.max_refined_vertices
+            << " vertices (" << popt.repair_max_growth << " times the first round's)";
+        throw NumericalFailure(msg.str());
+      }
+      if (round == 0) first_round_vertices = surface.mesh.n_vertices();
       t.figure("vertices", surface.mesh.n_vertices());
       t.figure("feature_edges", art.fields.features.feature_edge_count());
       t.figure("corners", art.fields.features.corner_count());
@@ -246,7 +265,7 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
       round = -1;
       continue;
     }
-    if (round >= repair_rounds) {
+    {
       const auto& faces = art.complex.invalid_regions.front();
       Eigen::Vector3d c = Eigen::Vector3d::Zero();
       for (int f : faces) {
@@ -256,11 +275,12 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
       c = surface.to_unit.to_input(c);
       std::ostringstream msg;
       msg << art.complex.invalid_regions.size() << " region(s) still give no valid quad chart after "
-          << repair_rounds << " repair round(s); the first is near (" << c.x() << ", " << c.y() << ", "
-          << c.z() << ") in input units (" << faces.size()
+          << round << " repair round(s); the first is near (" << c.x() << ", " << c.y() << ", " << c.z()
+          << ") in input units (" << faces.size()
           << " faces): a handle or feature detail smaller than the quad size; try a smaller size";
-      throw NumericalFailure(msg.str());
+      repair_failure = msg.str();
     }
+    if (round >= repair_rounds) throw NumericalFailure(repair_failure);
     // Shrink the size where the charts failed: a size constraint on the input
     // faces of each region, at popt.repair_shrink times the size there now.
     // The fields start again from the prepared surface, so the curvature is

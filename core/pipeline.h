@@ -68,6 +68,11 @@ struct PipelineOptions {
   int msc_refinement_rounds = 2;
   int chart_repair_rounds = 3;  // RemeshOptions.chart_repair_rounds overrides
   double repair_shrink = 0.6;   // size factor where charts failed
+  // A chart repair round may refine the surface to at most this many times
+  // the vertices of the first round; past that the remesh fails with the
+  // regions (block at 2000 quads went from 43K to 308K vertices and 9 GB in
+  // the wave before failing anyway).
+  double repair_max_growth = 3.0;
   // With a quad-count target: rerun the fields when the predicted count
   // (charts x s^2) is off by more than count_tolerance, at most this often.
   int max_count_corrections = 2;
