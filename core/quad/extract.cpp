@@ -92,7 +92,7 @@ class ChartLocator {
 // Smooths the assembled quads (smooth.h): nodes on features and open
 // boundaries stay, points of feature and boundary sides slide along their
 // side's mesh path, every other point moves on the surface.
-QuadSmoothStats smooth(const Surface& surface, const FieldResult& fields, const QuasiDualComplex& qd,
+QuadSmoothStats smooth(const Surface& surface, const QuasiDualComplex& qd,
                        const std::vector<int>& node_vertex, const std::vector<std::vector<int>>& edge_points,
                        const std::vector<std::array<int, 4>>& quads, std::vector<Vec3>& points,
                        std::vector<int>& vertex_face, const QuadSmoothOptions& options, StageContext& ctx) {
@@ -104,13 +104,15 @@ QuadSmoothStats smooth(const Surface& surface, const FieldResult& fields, const 
   in.vertex_face = &vertex_face;
   in.quads = &quads;
   in.constraints.assign(points.size(), SmoothConstraint{});
-  for (size_t nd = 0; nd < qd.nodes.size(); ++nd) {
-    if (node_vertex[nd] < 0) continue;
-    const auto vh = mesh.vertex_handle(qd.nodes[nd].vertex);
-    const bool on_feature = static_cast<size_t>(vh.idx()) < fields.features.vertex_is_feature.size() &&
-                            fields.features.vertex_is_feature[vh.idx()];
-    if (on_feature || mesh.is_boundary(vh)) in.constraints[node_vertex[nd]].kind = SmoothConstraint::Fixed;
-  }
+  // Nodes where feature or boundary sides end, and nodes on an open
+  // boundary, stay.
+  for (const QuasiDualEdge& edge : qd.edges)
+    if (edge.on_feature)
+      for (int nd : {edge.from, edge.to})
+        if (node_vertex[nd] >= 0) in.constraints[node_vertex[nd]].kind = SmoothConstraint::Fixed;
+  for (size_t nd = 0; nd < qd.nodes.size(); ++nd)
+    if (node_vertex[nd] >= 0 && mesh.is_boundary(mesh.vertex_handle(qd.nodes[nd].vertex)))
+      in.constraints[node_vertex[nd]].kind = SmoothConstraint::Fixed;
   for (size_t e = 0; e < qd.edges.size(); ++e) {
     const QuasiDualEdge& edge = qd.edges[e];
     if (!edge.on_feature || edge_points[e].empty()) continue;
@@ -138,7 +140,7 @@ QuadSmoothStats smooth(const Surface& surface, const FieldResult& fields, const 
 
 }  // namespace
 
-QuadResult extract_quads(const Surface& surface, const FieldResult& fields,
+QuadResult extract_quads(const Surface& surface, const FieldResult& /*fields*/,
                          const ChartParameterization& param, const QuadOptions& options,
                          StageContext& ctx) {
   const TriMesh& mesh = surface.mesh;
@@ -312,7 +314,7 @@ QuadResult extract_quads(const Surface& surface, const FieldResult& fields,
            ") use one edge in the same direction: non-manifold or misoriented");
 
   QuadResult out;
-  out.smoothing = smooth(surface, fields, qd, node_vertex, edge_points, quads, points, vertex_face,
+  out.smoothing = smooth(surface, qd, node_vertex, edge_points, quads, points, vertex_face,
                          options.smoothing, ctx);
   QuadMesh& qm = out.mesh;
   qm.reserve(points.size(), points.size() * 2, quads.size());

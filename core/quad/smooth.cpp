@@ -84,46 +84,58 @@ QuadSmoothStats smooth_quads(QuadSmoothInput& in, const QuadSmoothOptions& optio
       const SmoothConstraint& c = in.constraints[v];
       if (c.kind == SmoothConstraint::Fixed || neighbours[v].empty()) continue;
       Vec3 target = Vec3::Zero();
-      Vec3 projected;
-      int face = -1;
       if (c.kind == SmoothConstraint::OnPath) {
         if (along[v][0] < 0 || along[v][1] < 0) continue;
         target = 0.5 * (pts[along[v][0]] + pts[along[v][1]]);
-        const auto& poly = in.path_polylines[c.path];
-        double best = std::numeric_limits<double>::infinity();
-        for (size_t s = 0; s + 1 < poly.size(); ++s) {
-          const Vec3 q = closest_point_on_segment(target, poly[s], poly[s + 1]);
-          const double d = (q - target).squaredNorm();
-          if (d < best) {
-            best = d;
-            projected = q;
-            face = in.path_segment_faces[c.path][s];
-          }
-        }
       } else {
         for (int k : neighbours[v]) target += pts[k];
         target /= static_cast<double>(neighbours[v].size());
-        const double step = (target - pts[v]).norm();
-        const ClosestHit hit = tree.closest(target, 1.01 * step + 1e-12);
-        // A hit on a face turned away (the other side of a thin wall) is no
-        // move on this side of the surface.
-        if (hit.index < 0 || face_normal[hit.index].dot(face_normal[vface[v]]) < 0.5) {
-          ++stats.refused;
-          continue;
-        }
-        projected = hit.point;
-        face = hit.index;
       }
-      if (face < 0 || (projected - pts[v]).squaredNorm() <= 1e-24) continue;
+      // The whole step, else a half or a quarter of it: near a feature the
+      // mean can project onto the face across it, and a shorter step stays.
+      const Vec3 start = pts[v];
+      const int start_face = vface[v];
       const double before = worst_corner(v);
-      const Vec3 old_point = pts[v];
-      const int old_face = vface[v];
-      pts[v] = projected;
-      vface[v] = face;
-      const double after = worst_corner(v);
-      if (after < std::min(before, options.min_scaled_jacobian)) {
-        pts[v] = old_point;
-        vface[v] = old_face;
+      bool accepted = false, settled = false;
+      for (double fraction : {1.0, 0.5, 0.25}) {
+        const Vec3 goal = start + fraction * (target - start);
+        Vec3 projected;
+        int face = -1;
+        if (c.kind == SmoothConstraint::OnPath) {
+          const auto& poly = in.path_polylines[c.path];
+          double best = std::numeric_limits<double>::infinity();
+          for (size_t s = 0; s + 1 < poly.size(); ++s) {
+            const Vec3 q = closest_point_on_segment(goal, poly[s], poly[s + 1]);
+            const double d = (q - goal).squaredNorm();
+            if (d < best) {
+              best = d;
+              projected = q;
+              face = in.path_segment_faces[c.path][s];
+            }
+          }
+        } else {
+          const ClosestHit hit = tree.closest(goal, 1.01 * (goal - start).norm() + 1e-12);
+          // A hit on a face turned away (across a feature, or the other side
+          // of a thin wall) is no move on this side of the surface.
+          if (hit.index < 0 || face_normal[hit.index].dot(face_normal[start_face]) < 0.5) continue;
+          projected = hit.point;
+          face = hit.index;
+        }
+        if (face < 0 || (projected - start).squaredNorm() <= 1e-24) {
+          settled = true;
+          break;
+        }
+        pts[v] = projected;
+        vface[v] = face;
+        if (worst_corner(v) >= std::min(before, options.min_scaled_jacobian)) {
+          accepted = true;
+          break;
+        }
+        pts[v] = start;
+        vface[v] = start_face;
+      }
+      if (settled) continue;
+      if (!accepted) {
         ++stats.refused;
         continue;
       }
