@@ -145,14 +145,37 @@ class Carrier {
       x = edge_frame_x(mesh_, frames, e, fh.idx());
       y = face_normal(mesh_, fh).cross(x);
     };
+    // Each vertex's metric lives in its tangent plane: an edge's frame is
+    // turned from its face's plane into the vertex's before it is added or
+    // read. Summed as they are, the frames of the two sides of a sharp
+    // feature span planes at right angles, and an edge's Y could find no
+    // metric along it (1/eta^2 = 0: eta = inf on fandisk at 5000 quads).
+    std::vector<Eigen::Vector3d> vertex_normal(nv, Eigen::Vector3d::Zero());
+    for (auto fh : mesh_.faces()) {
+      const Eigen::Vector3d n = face_normal(mesh_, fh);
+      for (auto vh : mesh_.fv_range(fh)) vertex_normal[vh.idx()] += n;
+    }
+    for (auto& n : vertex_normal) n.normalize();
+    auto to_vertex_plane = [&](int e, int v, Eigen::Vector3d& x, Eigen::Vector3d& y) {
+      frame(e, x, y);
+      const Eigen::Vector3d from = x.cross(y), to = vertex_normal[v];
+      const double c = from.dot(to);
+      if (!to.allFinite() || c <= -0.99) return;  // no well-defined turn: keep the face's frame
+      const Eigen::Vector3d w = from.cross(to);
+      auto turn = [&](const Eigen::Vector3d& a) { return Eigen::Vector3d(a + w.cross(a) + w.cross(w.cross(a)) / (1 + c)); };
+      x = turn(x);
+      y = turn(y);
+    };
     std::vector<Eigen::Matrix3d> metric(nv, Eigen::Matrix3d::Zero());
     std::vector<int> count(nv, 0);
     auto add_metric = [&](int e) {
-      Eigen::Vector3d x, y;
-      frame(e, x, y);
-      const Eigen::Matrix3d m = x * x.transpose() * std::exp(-2 * sizes.log_mu[e]) +
-                                y * y.transpose() * std::exp(-2 * sizes.log_eta[e]);
-      for (int v : ends(e)) metric[v] += m, ++count[v];
+      for (int v : ends(e)) {
+        Eigen::Vector3d x, y;
+        to_vertex_plane(e, v, x, y);
+        metric[v] += x * x.transpose() * std::exp(-2 * sizes.log_mu[e]) +
+                     y * y.transpose() * std::exp(-2 * sizes.log_eta[e]);
+        ++count[v];
+      }
     };
     std::vector<int> unknown;
     for (size_t e = 0; e < ne; ++e) {
@@ -172,7 +195,7 @@ class Carrier {
           continue;
         }
         Eigen::Vector3d x, y;
-        frame(e, x, y);
+        to_vertex_plane(e, v, x, y);
         const Eigen::Matrix3d m = metric[v] / count[v];
         sizes.log_mu[e] = -0.5 * std::log(x.dot(m * x));
         sizes.log_eta[e] = -0.5 * std::log(y.dot(m * y));

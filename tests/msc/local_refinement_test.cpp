@@ -168,6 +168,53 @@ TEST(LocalRefinement, RefinedFacesKeepTheComplexTheSizesAndTheFeatures) {
                InvalidInput);
 }
 
+// The unit square folded at right angles along y = 1/2 (a sharp edge along
+// x), sizes 0.2 along x and 0.125 across it on both sides: refining the
+// faces along the fold keeps every size between the two. Summing the two
+// sides' frames unturned gave edges on the fold no metric across (eta = inf:
+// fandisk at 5000 quads failed with a chart of infinite height).
+TEST(LocalRefinement, SizesAcrossASharpFoldStayBetweenTheInputSizes) {
+  Square sq;
+  TriMesh grid = make_grid(20, 20, 1.0, 1.0, true);
+  for (auto v : grid.vertices()) {
+    const auto p = grid.point(v);
+    if (p[1] > 0.5) grid.set_point(v, TriMesh::Point(p[0], 0.5, p[1] - 0.5));
+  }
+  sq.surface = surface_as_is(std::move(grid));
+  const TriMesh& m = sq.surface.mesh;
+  sq.fields = boundary_features(m);
+  sq.fields.tangents = build_tangent_spaces(m);
+  sq.fields.cross.vertex_angle.resize(m.n_vertices());
+  for (size_t v = 0; v < m.n_vertices(); ++v)
+    sq.fields.cross.vertex_angle[v] =
+        tangent_angle(m, sq.fields.tangents, static_cast<int>(v), Eigen::Vector3d::UnitX());
+  sq.fields.frames = compute_edge_frames(m, sq.fields.tangents, sq.fields.cross.vertex_angle, sq.fields.features);
+  sq.fields.sizes.log_mu.resize(m.n_edges());
+  sq.fields.sizes.log_eta.resize(m.n_edges());
+  for (size_t e = 0; e < m.n_edges(); ++e) set_sizes_along_axes(sq, static_cast<int>(e));
+  sq.wave = wave_from(m, [&](int v) {
+    const auto p = m.point(m.vertex_handle(v));
+    return standing(kPi * p[0] / 0.2, kPi * (p[1] + p[2]) / 0.125);
+  });
+  std::vector<int> faces;
+  for (auto fh : m.faces()) {
+    const auto c = m.calc_face_centroid(fh);
+    if (std::abs(c[1] - 0.5) + std::abs(c[2]) < 0.15) faces.push_back(fh.idx());
+  }
+  ASSERT_FALSE(faces.empty());
+  const size_t ne = m.n_edges();
+  refine_faces(sq.surface, sq.fields, sq.wave, faces, quiet_context());
+  ASSERT_GT(m.n_edges(), ne);
+  // A mean of metrics whose sizes are 0.2 and 0.125 in their planes, read in
+  // the same plane, has its sizes between those.
+  for (size_t e = 0; e < m.n_edges(); ++e) {
+    const double mu = std::exp(sq.fields.sizes.log_mu[e]), eta = std::exp(sq.fields.sizes.log_eta[e]);
+    const auto at = m.calc_edge_midpoint(m.edge_handle(static_cast<int>(e)));
+    EXPECT_TRUE(mu >= 0.125 - 1e-9 && mu <= 0.2 + 1e-9) << "edge " << e << " at " << at << ": mu " << mu;
+    EXPECT_TRUE(eta >= 0.125 - 1e-9 && eta <= 0.2 + 1e-9) << "edge " << e << " at " << at << ": eta " << eta;
+  }
+}
+
 TEST(NodeStars, ZeroRoundsChangeNothingAndMismatchedInputIsRefused) {
   Square sq = make_square();
   const size_t nv = sq.surface.mesh.n_vertices();
