@@ -310,7 +310,8 @@ std::vector<ChartDomain> chart_domains(const TriMesh& mesh, const FieldResult& f
     }
     if (!(wsum[c] > 0) || !(hsum[c] > 0) || !std::isfinite(wsum[c]) || !std::isfinite(hsum[c])) {
       std::ostringstream msg;
-      msg << "param: chart " << c << " has no usable size samples";
+      msg << "param: chart " << c << " has no usable size samples (" << count[c] << " samples, width sum "
+          << wsum[c] << ", height sum " << hsum[c] << ", " << qd.charts[c].faces.size() << " faces)";
       throw NumericalFailure(msg.str());
     }
     dom[c].width = wsum[c] / count[c];
