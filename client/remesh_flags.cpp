@@ -17,12 +17,12 @@ void add_remesh_flags(Args& args) {
   args.option("feature-angle", "45", "dihedral angle (degrees) above which an edge is a feature line");
   args.option("subdivision", "0", "quads per chart side s (every chart becomes s x s quads); 0 = automatic");
   args.option("constraints", "", "constraints file: wavequad.v1.Constraints in protobuf JSON");
-  args.option("threads", "1", "worker threads inside the pipeline");
+  args.option("threads", "1", "threads inside the pipeline; accepted, but every stage runs on one thread today");
   args.option("non-manifold", "refuse", "non-manifold edges: refuse | drop-faces");
   args.option("chart-repair-rounds", "3", "rounds of shrink-refine-recompute where charts are invalid");
   args.option("max-file-mb", "1024", "largest input file, MiB");
   args.option("max-vertices", "20000000", "largest input vertex count");
-  args.option("max-refined-vertices", "4000000", "largest vertex count after refinement");
+  args.option("max-refined-vertices", "500000", "largest vertex count after refinement (the wave needs about 30 KB per vertex)");
 }
 
 wavequad::v1::Constraints constraints_from_json(const std::string& json, const std::string& where) {

@@ -51,7 +51,9 @@ struct FieldOptions {
   bool area_weighted_curl = false;    // rows times sqrt|T|
   CurlConvention curl_convention = CurlConvention::Corrected;
   double samples_per_chart_side = 8;  // k_s of the refinement bound
-  uint64_t max_refined_vertices = 4'000'000;
+  // The wave's solve needs about 30 KB per vertex at this scale (block:
+  // 9 GB at 308K vertices), so the default keeps a job near 15 GB.
+  uint64_t max_refined_vertices = 500'000;
   int max_refinement_rounds = 4;
   bool refine = true;
   // Chart sizes (unit frame) the size fields aim at when no constraint says

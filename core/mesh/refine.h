@@ -12,7 +12,7 @@
 namespace wq {
 
 struct RefineOptions {
-  uint64_t max_vertices = 4'000'000;  // LimitExceeded beyond this
+  uint64_t max_vertices = 500'000;  // LimitExceeded beyond this (FieldOptions::max_refined_vertices)
   bool flip_for_quality = true;
   double flip_max_dihedral_deg = 1.0;  // only flip where the two faces are this flat
   int max_flip_passes = 10;
