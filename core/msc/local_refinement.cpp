@@ -150,17 +150,12 @@ class Carrier {
     // read. Summed as they are, the frames of the two sides of a sharp
     // feature span planes at right angles, and an edge's Y could find no
     // metric along it (1/eta^2 = 0: eta = inf on fandisk at 5000 quads).
-    std::vector<Eigen::Vector3d> vertex_normal(nv, Eigen::Vector3d::Zero());
-    for (auto fh : mesh_.faces()) {
-      const Eigen::Vector3d n = face_normal(mesh_, fh);
-      for (auto vh : mesh_.fv_range(fh)) vertex_normal[vh.idx()] += n;
-    }
-    for (auto& n : vertex_normal) n.normalize();
+    const std::vector<Eigen::Vector3d> vertex_normal = vertex_normals(mesh_);
     auto to_vertex_plane = [&](int e, int v, Eigen::Vector3d& x, Eigen::Vector3d& y) {
       frame(e, x, y);
       const Eigen::Vector3d from = x.cross(y), to = vertex_normal[v];
       const double c = from.dot(to);
-      if (!to.allFinite() || c <= -0.99) return;  // no well-defined turn: keep the face's frame
+      if (c <= -0.99) return;  // no well-defined turn: keep the face's frame
       const Eigen::Vector3d w = from.cross(to);
       auto turn = [&](const Eigen::Vector3d& a) { return Eigen::Vector3d(a + w.cross(a) + w.cross(w.cross(a)) / (1 + c)); };
       x = turn(x);

@@ -103,37 +103,32 @@ QuadSmoothStats smooth(const Surface& surface, const QuasiDualComplex& qd,
   in.points = &points;
   in.vertex_face = &vertex_face;
   in.quads = &quads;
-  in.constraints.assign(points.size(), SmoothConstraint{});
+  in.fixed.assign(points.size(), 0);
   // Nodes where feature or boundary sides end, and nodes on an open
   // boundary, stay.
   for (const QuasiDualEdge& edge : qd.edges)
     if (edge.on_feature)
       for (int nd : {edge.from, edge.to})
-        if (node_vertex[nd] >= 0) in.constraints[node_vertex[nd]].kind = SmoothConstraint::Fixed;
+        if (node_vertex[nd] >= 0) in.fixed[node_vertex[nd]] = 1;
   for (size_t nd = 0; nd < qd.nodes.size(); ++nd)
     if (node_vertex[nd] >= 0 && mesh.is_boundary(mesh.vertex_handle(qd.nodes[nd].vertex)))
-      in.constraints[node_vertex[nd]].kind = SmoothConstraint::Fixed;
+      in.fixed[node_vertex[nd]] = 1;
   for (size_t e = 0; e < qd.edges.size(); ++e) {
     const QuasiDualEdge& edge = qd.edges[e];
     if (!edge.on_feature || edge_points[e].empty()) continue;
-    const int path = static_cast<int>(in.path_points.size());
-    std::vector<Vec3> poly;
-    std::vector<int> faces;
+    SmoothPath path;
     for (size_t i = 0; i < edge.vertices.size(); ++i) {
       const auto va = mesh.vertex_handle(edge.vertices[i]);
-      poly.push_back(to_eigen(mesh.point(va)));
+      path.polyline.push_back(to_eigen(mesh.point(va)));
       if (i + 1 == edge.vertices.size()) break;
       auto h = mesh.find_halfedge(va, mesh.vertex_handle(edge.vertices[i + 1]));
       if (mesh.is_boundary(h)) h = mesh.opposite_halfedge_handle(h);
-      faces.push_back(mesh.face_handle(h).idx());
+      path.segment_faces.push_back(mesh.face_handle(h).idx());
     }
-    std::vector<int> ids{node_vertex[edge.from]};
-    ids.insert(ids.end(), edge_points[e].begin(), edge_points[e].end());
-    ids.push_back(node_vertex[edge.to]);
-    for (size_t i = 1; i + 1 < ids.size(); ++i) in.constraints[ids[i]] = {SmoothConstraint::OnPath, path};
-    in.path_polylines.push_back(std::move(poly));
-    in.path_segment_faces.push_back(std::move(faces));
-    in.path_points.push_back(std::move(ids));
+    path.points.push_back(node_vertex[edge.from]);
+    path.points.insert(path.points.end(), edge_points[e].begin(), edge_points[e].end());
+    path.points.push_back(node_vertex[edge.to]);
+    in.paths.push_back(std::move(path));
   }
   return smooth_quads(in, options, ctx);
 }

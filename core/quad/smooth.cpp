@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 
 #include "core/common/errors.h"
+#include "core/field/geometry.h"
 #include "core/mesh/closest_point.h"
 
 namespace wq {
@@ -33,15 +34,15 @@ QuadSmoothStats smooth_quads(QuadSmoothInput& in, const QuadSmoothOptions& optio
   std::vector<int>& vface = *in.vertex_face;
   const auto& quads = *in.quads;
   const size_t n = pts.size();
-  if (in.constraints.size() != n || vface.size() != n)
-    throw InvalidInput("quad smoothing: constraints or faces do not match the points");
+  if (in.fixed.size() != n || vface.size() != n)
+    throw InvalidInput("quad smoothing: fixed flags or faces do not match the points");
 
-  std::vector<Vec3> face_normal(mesh.n_faces());
+  std::vector<Vec3> normals(mesh.n_faces());
   std::vector<TriangleTree::Primitive> tris(mesh.n_faces());
   for (auto f : mesh.faces()) {
     int k = 0;
     for (auto v : mesh.fv_range(f)) tris[f.idx()][k++] = to_eigen(mesh.point(v));
-    face_normal[f.idx()] = (tris[f.idx()][1] - tris[f.idx()][0]).cross(tris[f.idx()][2] - tris[f.idx()][0]).normalized();
+    normals[f.idx()] = face_normal(mesh, f);
   }
   const TriangleTree tree(std::move(tris));
 
@@ -58,11 +59,15 @@ QuadSmoothStats smooth_quads(QuadSmoothInput& in, const QuadSmoothOptions& optio
     std::sort(nb.begin(), nb.end());
     nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
   }
-  // Each path point's neighbours along its path.
+  // Each inner path point's path and its neighbours along it.
+  std::vector<int> path_of(n, -1);
   std::vector<std::array<int, 2>> along(n, {-1, -1});
-  for (size_t e = 0; e < in.path_points.size(); ++e) {
-    const auto& ids = in.path_points[e];
-    for (size_t i = 1; i + 1 < ids.size(); ++i) along[ids[i]] = {ids[i - 1], ids[i + 1]};
+  for (size_t e = 0; e < in.paths.size(); ++e) {
+    const auto& ids = in.paths[e].points;
+    for (size_t i = 1; i + 1 < ids.size(); ++i) {
+      path_of[ids[i]] = static_cast<int>(e);
+      along[ids[i]] = {ids[i - 1], ids[i + 1]};
+    }
   }
 
   auto worst_corner = [&](int v) {
@@ -71,7 +76,7 @@ QuadSmoothStats smooth_quads(QuadSmoothInput& in, const QuadSmoothOptions& optio
       std::array<Vec3, 4> p;
       for (int k = 0; k < 4; ++k) p[k] = pts[quads[q][k]];
       for (int k = 0; k < 4; ++k)
-        worst = std::min(worst, corner_scaled_jacobian(p, k, face_normal[vface[quads[q][k]]]));
+        worst = std::min(worst, corner_scaled_jacobian(p, k, normals[vface[quads[q][k]]]));
     }
     return worst;
   };
@@ -81,11 +86,10 @@ QuadSmoothStats smooth_quads(QuadSmoothInput& in, const QuadSmoothOptions& optio
     long moved = 0;
     for (size_t i = 0; i < n; ++i) {
       const int v = static_cast<int>(i);
-      const SmoothConstraint& c = in.constraints[v];
-      if (c.kind == SmoothConstraint::Fixed || neighbours[v].empty()) continue;
+      if (in.fixed[v] || neighbours[v].empty()) continue;
+      const int path = path_of[v];
       Vec3 target = Vec3::Zero();
-      if (c.kind == SmoothConstraint::OnPath) {
-        if (along[v][0] < 0 || along[v][1] < 0) continue;
+      if (path >= 0) {
         target = 0.5 * (pts[along[v][0]] + pts[along[v][1]]);
       } else {
         for (int k : neighbours[v]) target += pts[k];
@@ -101,8 +105,8 @@ QuadSmoothStats smooth_quads(QuadSmoothInput& in, const QuadSmoothOptions& optio
         const Vec3 goal = start + fraction * (target - start);
         Vec3 projected;
         int face = -1;
-        if (c.kind == SmoothConstraint::OnPath) {
-          const auto& poly = in.path_polylines[c.path];
+        if (path >= 0) {
+          const auto& poly = in.paths[path].polyline;
           double best = std::numeric_limits<double>::infinity();
           for (size_t s = 0; s + 1 < poly.size(); ++s) {
             const Vec3 q = closest_point_on_segment(goal, poly[s], poly[s + 1]);
@@ -110,14 +114,14 @@ QuadSmoothStats smooth_quads(QuadSmoothInput& in, const QuadSmoothOptions& optio
             if (d < best) {
               best = d;
               projected = q;
-              face = in.path_segment_faces[c.path][s];
+              face = in.paths[path].segment_faces[s];
             }
           }
         } else {
           const ClosestHit hit = tree.closest(goal, 1.01 * (goal - start).norm() + 1e-12);
           // A hit on a face turned away (across a feature, or the other side
           // of a thin wall) is no move on this side of the surface.
-          if (hit.index < 0 || face_normal[hit.index].dot(face_normal[start_face]) < 0.5) continue;
+          if (hit.index < 0 || normals[hit.index].dot(normals[start_face]) < 0.5) continue;
           projected = hit.point;
           face = hit.index;
         }
@@ -142,7 +146,6 @@ QuadSmoothStats smooth_quads(QuadSmoothInput& in, const QuadSmoothOptions& optio
       ++moved;
     }
     stats.moves += moved;
-    stats.iterations = it + 1;
     if (moved == 0) break;
   }
   return stats;

@@ -10,6 +10,7 @@
 // it does not turn a corner of its quads below the quality it had or the
 // floor below.
 #include <array>
+#include <cstdint>
 #include <vector>
 
 #include <Eigen/Core>
@@ -25,28 +26,25 @@ struct QuadSmoothOptions {
   double min_scaled_jacobian = 0.2;
 };
 
-// Where an output vertex may go.
-struct SmoothConstraint {
-  enum Kind { Free, OnPath, Fixed } kind = Free;
-  int path = -1;  // OnPath: index into `paths`
+// A feature or boundary side: its points slide along its polyline.
+struct SmoothPath {
+  std::vector<Eigen::Vector3d> polyline;  // mesh vertex positions
+  std::vector<int> segment_faces;         // a mesh face beside each segment
+  std::vector<int> points;                // in order, the two end points included
 };
 
 struct QuadSmoothInput {
-  const TriMesh* mesh = nullptr;                 // the surface the points lie on (unit frame)
+  const TriMesh* mesh = nullptr;                   // the surface the points lie on (unit frame)
   std::vector<Eigen::Vector3d>* points = nullptr;  // moved in place
-  std::vector<int>* vertex_face = nullptr;       // per point, updated with it
+  std::vector<int>* vertex_face = nullptr;         // per point, updated with it
   const std::vector<std::array<int, 4>>* quads = nullptr;
-  std::vector<SmoothConstraint> constraints;     // per point
-  // Per path: its polyline (mesh vertex positions), a mesh face beside each
-  // of its segments, and its points in order, including the points at its
-  // two ends.
-  std::vector<std::vector<Eigen::Vector3d>> path_polylines;
-  std::vector<std::vector<int>> path_segment_faces;
-  std::vector<std::vector<int>> path_points;
+  std::vector<uint8_t> fixed;  // per point: stays where it is
+  // The inner points of a path move along it only; every other point that
+  // is not fixed moves on the surface.
+  std::vector<SmoothPath> paths;
 };
 
 struct QuadSmoothStats {
-  int iterations = 0;
   long moves = 0, refused = 0;
 };
 

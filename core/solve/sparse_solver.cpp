@@ -28,18 +28,20 @@ constexpr int kSupernodalMinSize = 1000;
 // factorized hung in exec_blas_async), and on 2 cores its threads made the
 // wave's factorizations about 2x slower. Looked up at run time because the
 // BLAS behind libblas.so.3 is chosen by the system, and may not be OpenBLAS.
+// Calls the library function `name(1)` if the process has it.
+void set_one_thread(const char* name) {
+  using SetThreads = void (*)(int);
+  if (auto set = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, name))) set(1);
+}
+// Before every analysis and factorization (the solves follow them on the
+// same thread): OpenBLAS's count is per process, OpenMP's per thread.
 void keep_libraries_on_this_thread() {
   static std::once_flag blas_once;
-  std::call_once(blas_once, [] {
-    using SetThreads = void (*)(int);
-    if (auto set = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) set(1);
-  });
-  // OpenMP's thread count is per calling thread.
+  std::call_once(blas_once, [] { set_one_thread("openblas_set_num_threads"); });
   thread_local bool omp_set = false;
   if (!omp_set) {
     omp_set = true;
-    using SetThreads = void (*)(int);
-    if (auto set = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "omp_set_num_threads"))) set(1);
+    set_one_thread("omp_set_num_threads");
   }
 }
 }  // namespace
@@ -123,7 +125,6 @@ void SparseSolver::factorize(const SparseMatrix& a, const std::string& what) {
 }
 
 Eigen::VectorXd SparseSolver::solve(const Eigen::VectorXd& b) const {
-  keep_libraries_on_this_thread();
   if (impl_->active == SparseBackend::Auto) throw NumericalFailure("sparse solve before factorization");
   return impl_->visit([&](auto& s) {
     Eigen::VectorXd x = s.solve(b);
@@ -133,7 +134,6 @@ Eigen::VectorXd SparseSolver::solve(const Eigen::VectorXd& b) const {
 }
 
 Eigen::MatrixXd SparseSolver::solve(const Eigen::MatrixXd& b) const {
-  keep_libraries_on_this_thread();
   if (impl_->active == SparseBackend::Auto) throw NumericalFailure("sparse solve before factorization");
   return impl_->visit([&](auto& s) {
     Eigen::MatrixXd x = s.solve(b);

@@ -30,10 +30,11 @@ void set_sizes_along_axes(Square& sq, int e) {
   sq.fields.sizes.log_eta[e] = std::log(along_x ? 0.125 : 0.2);
 }
 
-// The unit square, X = (1, 0), mu = 0.2, eta = 0.125, the exact standing wave.
-Square make_square() {
+// `surface` with its boundary as features, the cross along x, and sizes
+// 0.2 along x and 0.125 across.
+Square with_axis_fields(Surface surface) {
   Square sq;
-  sq.surface = surface_as_is(make_grid(40, 64, 1.0, 1.0, true));
+  sq.surface = std::move(surface);
   const TriMesh& m = sq.surface.mesh;
   sq.fields = boundary_features(m);
   sq.fields.tangents = build_tangent_spaces(m);
@@ -42,10 +43,17 @@ Square make_square() {
     sq.fields.cross.vertex_angle[v] =
         tangent_angle(m, sq.fields.tangents, static_cast<int>(v), Eigen::Vector3d::UnitX());
   sq.fields.frames = compute_edge_frames(m, sq.fields.tangents, sq.fields.cross.vertex_angle, sq.fields.features);
-  // mu along X[e]: 0.2 where X[e] runs along x, 0.125 where it runs along y.
+  // mu along X[e]: 0.2 where X[e] runs along x, 0.125 where it runs across.
   sq.fields.sizes.log_mu.resize(m.n_edges());
   sq.fields.sizes.log_eta.resize(m.n_edges());
   for (size_t e = 0; e < m.n_edges(); ++e) set_sizes_along_axes(sq, static_cast<int>(e));
+  return sq;
+}
+
+// The unit square, X = (1, 0), mu = 0.2, eta = 0.125, the exact standing wave.
+Square make_square() {
+  Square sq = with_axis_fields(surface_as_is(make_grid(40, 64, 1.0, 1.0, true)));
+  const TriMesh& m = sq.surface.mesh;
   sq.wave = wave_from(m, [&](int v) {
     const auto p = m.point(m.vertex_handle(v));
     return standing(kPi * p[0] / 0.2, kPi * p[1] / 0.125);
@@ -174,24 +182,13 @@ TEST(LocalRefinement, RefinedFacesKeepTheComplexTheSizesAndTheFeatures) {
 // sides' frames unturned gave edges on the fold no metric across (eta = inf:
 // fandisk at 5000 quads failed with a chart of infinite height).
 TEST(LocalRefinement, SizesAcrossASharpFoldStayBetweenTheInputSizes) {
-  Square sq;
   TriMesh grid = make_grid(20, 20, 1.0, 1.0, true);
   for (auto v : grid.vertices()) {
     const auto p = grid.point(v);
     if (p[1] > 0.5) grid.set_point(v, TriMesh::Point(p[0], 0.5, p[1] - 0.5));
   }
-  sq.surface = surface_as_is(std::move(grid));
+  Square sq = with_axis_fields(surface_as_is(std::move(grid)));
   const TriMesh& m = sq.surface.mesh;
-  sq.fields = boundary_features(m);
-  sq.fields.tangents = build_tangent_spaces(m);
-  sq.fields.cross.vertex_angle.resize(m.n_vertices());
-  for (size_t v = 0; v < m.n_vertices(); ++v)
-    sq.fields.cross.vertex_angle[v] =
-        tangent_angle(m, sq.fields.tangents, static_cast<int>(v), Eigen::Vector3d::UnitX());
-  sq.fields.frames = compute_edge_frames(m, sq.fields.tangents, sq.fields.cross.vertex_angle, sq.fields.features);
-  sq.fields.sizes.log_mu.resize(m.n_edges());
-  sq.fields.sizes.log_eta.resize(m.n_edges());
-  for (size_t e = 0; e < m.n_edges(); ++e) set_sizes_along_axes(sq, static_cast<int>(e));
   sq.wave = wave_from(m, [&](int v) {
     const auto p = m.point(m.vertex_handle(v));
     return standing(kPi * p[0] / 0.2, kPi * (p[1] + p[2]) / 0.125);

@@ -9,6 +9,7 @@
 
 #include <Eigen/Geometry>
 
+#include "core/mesh/primitives.h"
 #include "core/quad/smooth.h"
 
 namespace wq {
@@ -16,30 +17,16 @@ namespace {
 
 using Vec3 = Eigen::Vector3d;
 
-// The plane z = 0 over [0, 1] x [0, 1], n x n squares cut into triangles.
-TriMesh flat_square(int n) {
-  TriMesh m;
-  std::vector<TriMesh::VertexHandle> v;
-  for (int j = 0; j <= n; ++j)
-    for (int i = 0; i <= n; ++i) v.push_back(m.add_vertex(TriMesh::Point(double(i) / n, double(j) / n, 0)));
-  auto at = [&](int i, int j) { return v[j * (n + 1) + i]; };
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < n; ++i) {
-      m.add_face(at(i, j), at(i + 1, j), at(i + 1, j + 1));
-      m.add_face(at(i, j), at(i + 1, j + 1), at(i, j + 1));
-    }
-  return m;
-}
-
 // An nu x nv grid of quads over [0, 1]^2 (CCW about +z), its boundary as
 // four paths, the four corners fixed.
 struct GridCase {
-  TriMesh mesh = flat_square(8);
+  TriMesh mesh = make_grid(8, 8);  // the plane z = 0 over [0, 1]^2
   int nu, nv;
   std::vector<Vec3> points;
   std::vector<int> faces;
   std::vector<std::array<int, 4>> quads;
   QuadSmoothInput input;
+  std::vector<int> side;  // per point: the path it is an inner point of, or -1
 
   GridCase(int nu_, int nv_) : nu(nu_), nv(nv_) {
     for (int j = 0; j <= nv; ++j)
@@ -53,8 +40,9 @@ struct GridCase {
     input.points = &points;
     input.vertex_face = &faces;
     input.quads = &quads;
-    input.constraints.assign(points.size(), SmoothConstraint{});
-    for (int c : {id(0, 0), id(nu, 0), id(nu, nv), id(0, nv)}) input.constraints[c].kind = SmoothConstraint::Fixed;
+    input.fixed.assign(points.size(), 0);
+    side.assign(points.size(), -1);
+    for (int c : {id(0, 0), id(nu, 0), id(nu, nv), id(0, nv)}) input.fixed[c] = 1;
     add_path({id(0, 0), id(nu, 0)}, [&](int t) { return id(t, 0); }, nu);
     add_path({id(nu, 0), id(nu, nv)}, [&](int t) { return id(nu, t); }, nv);
     add_path({id(0, nv), id(nu, nv)}, [&](int t) { return id(t, nv); }, nu);
@@ -63,15 +51,14 @@ struct GridCase {
   int id(int i, int j) const { return j * (nu + 1) + i; }
   template <class F>
   void add_path(std::array<int, 2> ends, F point, int n) {
-    const int path = int(input.path_points.size());
-    input.path_polylines.push_back({points[ends[0]], points[ends[1]]});
-    input.path_segment_faces.push_back({0});
-    std::vector<int> ids;
+    SmoothPath path;
+    path.polyline = {points[ends[0]], points[ends[1]]};
+    path.segment_faces = {0};
     for (int t = 0; t <= n; ++t) {
-      ids.push_back(point(t));
-      if (t > 0 && t < n) input.constraints[point(t)] = {SmoothConstraint::OnPath, path};
+      path.points.push_back(point(t));
+      if (t > 0 && t < n) side[point(t)] = int(input.paths.size());
     }
-    input.path_points.push_back(ids);
+    input.paths.push_back(path);
   }
 };
 
@@ -99,14 +86,13 @@ TEST(QuadSmooth, JitteredGridStraightensOnThePlaneAndItsPaths) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> jitter(-0.04, 0.04);
   for (size_t i = 0; i < g.points.size(); ++i) {
-    const auto& c = g.input.constraints[i];
-    if (c.kind == SmoothConstraint::Fixed) continue;
+    if (g.input.fixed[i]) continue;
     Vec3& p = g.points[i];
     const Vec3 d(jitter(rng), jitter(rng), 0);
     // Path points move along their side only.
-    if (c.kind == SmoothConstraint::OnPath) {
-      const auto& side = g.input.path_polylines[c.path];
-      const Vec3 along = (side[1] - side[0]).normalized();
+    if (g.side[i] >= 0) {
+      const auto& line = g.input.paths[g.side[i]].polyline;
+      const Vec3 along = (line[1] - line[0]).normalized();
       p += d.dot(along) * along;
     } else {
       p += d;
@@ -124,9 +110,8 @@ TEST(QuadSmooth, JitteredGridStraightensOnThePlaneAndItsPaths) {
   EXPECT_LT(after, 0.25 * before) << "before " << before << " deg, after " << after << " deg";
   for (size_t i = 0; i < g.points.size(); ++i) {
     EXPECT_NEAR(g.points[i].z(), 0.0, 1e-15) << "point " << i << " left the plane";
-    const auto& c = g.input.constraints[i];
-    if (c.kind == SmoothConstraint::OnPath) {
-      const Vec3 a = g.input.path_polylines[c.path][0], b = g.input.path_polylines[c.path][1];
+    if (g.side[i] >= 0) {
+      const Vec3 a = g.input.paths[g.side[i]].polyline[0], b = g.input.paths[g.side[i]].polyline[1];
       EXPECT_LT((g.points[i] - a).cross((b - a).normalized()).norm(), 1e-12) << "point " << i << " left its side";
     }
   }
@@ -166,7 +151,7 @@ TEST(QuadSmooth, ZeroIterationsMovesNothingAndMismatchedInputIsRefused) {
   off.iterations = 0;
   smooth_quads(g.input, off, ctx);
   EXPECT_EQ(g.points, before);
-  g.input.constraints.pop_back();
+  g.input.fixed.pop_back();
   EXPECT_ANY_THROW(smooth_quads(g.input, QuadSmoothOptions{}, ctx));
 }
 
