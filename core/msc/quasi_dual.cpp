@@ -522,6 +522,11 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
     }
     return false;
   };
+  auto edge_ascends_to = [&](int e, int max_face) {
+    for (int f : s.edge_faces[e])
+      if (f >= 0 && dmax[f] == max_face) return true;
+    return false;
+  };
   // The cell holding every corner of a vertex, -1 on cell borders.
   std::vector<int> vertex_cell(ns, -2);
   for (int c = 0; c < ncorner; ++c) {
@@ -556,9 +561,13 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
       return vertex_used[v] || is_node[v] || s.on_boundary[v];
     };
     // Pass 0 stays in the ascending manifold of the minimum (the vertices
-    // whose descending paths end there): the manifolds of different minima
-    // are disjoint, so the diagonals reach each maximum in the cyclic order
-    // of its cells. Pass 1, the fallback, may leave it at a high cost.
+    // whose descending paths end there), so the diagonals leave each
+    // minimum in the cyclic order of its cells, and in the descending
+    // manifold of the maximum (the edges of faces whose ascending paths end
+    // there): the maximum vertex descends to one minimum only, and the
+    // sectors of the others pinch a few edges before they reach it (their
+    // separatrices merge entering the maximum triangle). Pass 1, the
+    // fallback, may leave both at a high cost.
     bool found = false;
     for (int pass = 0; pass < 2 && !found; ++pass) {
       std::priority_queue<QItem, std::vector<QItem>, std::greater<QItem>> pq;
@@ -584,7 +593,7 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
           if (s.edge_on_boundary(e) || diag_of_edge[e] >= 0) continue;
           const int w = s.other_vertex(e, v);
           if (blocked(w)) continue;
-          const bool in_manifold = w == dst || dmin[w] == src;
+          const bool in_manifold = w == dst || dmin[w] == src || edge_ascends_to(e, cell.max_face);
           if (pass == 0 && !in_manifold) continue;
           double factor;
           if (edge_in_cell(e, c)) {

@@ -103,7 +103,7 @@ TEST(NodeStars, SplitsEveryExtremumStarAndKeepsTheComplex) {
   // An interior extremum's degree doubled; old edges keep their frames.
   int doubled = 0;
   for (size_t v = 0; v < nv; ++v)
-    if (m.valence(TriMesh::VertexHandle(v)) == 2 * degree_before[v]) ++doubled;
+    if (m.valence(TriMesh::VertexHandle(v)) == 2u * static_cast<unsigned>(degree_before[v])) ++doubled;
   EXPECT_GE(doubled, before.minima + before.maxima);
   for (size_t e = 0; e < ne; ++e) {
     EXPECT_EQ(sq.fields.frames.angle[e], frames_before.angle[e]) << "edge " << e;
