@@ -917,9 +917,21 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
       out.invalid_reasons.push_back(reason);
     }
   }
-  if (!out.invalid_regions.empty())
-    ctx.log().warn("msc: {} of {} charts are invalid (first: {})", out.invalid_regions.size(),
-                   components.size(), out.invalid_reasons.front());
+  if (!out.invalid_regions.empty()) {
+    // The reasons by kind (without their vertex ids), most frequent first.
+    std::map<std::string, int> kinds;
+    for (const std::string& r : out.invalid_reasons) {
+      std::string kind = r.substr(0, r.find(" at vertex "));
+      if (kind.rfind("corner ", 0) == 0) kind = "a repeated corner";
+      ++kinds[kind];
+    }
+    std::vector<std::pair<int, std::string>> sorted;
+    for (const auto& [k, n] : kinds) sorted.push_back({-n, k});
+    std::sort(sorted.begin(), sorted.end());
+    std::string summary;
+    for (const auto& [n, k] : sorted) summary += (summary.empty() ? "" : "; ") + std::to_string(-n) + " x " + k;
+    ctx.log().warn("msc: {} of {} charts are invalid ({})", out.invalid_regions.size(), components.size(), summary);
+  }
   ctx.progress(1.0, std::to_string(out.charts.size()) + " charts");
   return out;
 }
