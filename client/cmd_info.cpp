@@ -57,10 +57,11 @@ std::string to_json(const std::string& path, MeshFormat fmt, const MeshFindings&
   o << "  \"polygons_not_triangles\": " << f.polygons_not_triangles << ",\n";
   o << "  \"bbox_min\": " << json_point(f.bbox_min) << ",\n  \"bbox_max\": " << json_point(f.bbox_max)
     << ",\n  \"bbox_diagonal\": " << json_number(f.bbox_diagonal) << ",\n";
-  const EdgeLengthStats& e = f.edge_lengths;
+  const SampleStats& e = f.edge_lengths;
   o << "  \"edge_length\": {\"count\": " << e.count << ", \"min\": " << json_number(e.min)
     << ", \"max\": " << json_number(e.max) << ", \"mean\": " << json_number(e.mean)
-    << ", \"median\": " << json_number(e.median) << "},\n";
+    << ", \"std\": " << json_number(e.std) << ", \"median\": " << json_number(e.median)
+    << ", \"p90\": " << json_number(e.p90) << "},\n";
   o << "  \"sharp_edges\": {\"angle_degrees\": " << json_number(f.sharp_angle_degrees) << ", \"count\": " << f.sharp_edges
     << "},\n";
   o << "  \"findings\": [";

@@ -277,16 +277,7 @@ Topology analyze(const std::vector<Eigen::Vector3d>& pts, const Faces& F, const 
   t.manifold = nm_edges == 0 && nm_vertices == 0;
   if (t.manifold) t.genus = (2 * t.components - t.euler_characteristic - t.boundary_loops) / 2;
 
-  if (out && !lengths.empty()) {
-    EdgeLengthStats& s = out->edge_lengths;
-    s.count = int64_t(lengths.size());
-    s.min = *std::min_element(lengths.begin(), lengths.end());
-    s.max = *std::max_element(lengths.begin(), lengths.end());
-    s.mean = std::accumulate(lengths.begin(), lengths.end(), 0.0) / double(lengths.size());
-    auto mid = lengths.begin() + lengths.size() / 2;
-    std::nth_element(lengths.begin(), mid, lengths.end());
-    s.median = *mid;
-  }
+  if (out) out->edge_lengths = sample_stats(std::move(lengths));
   if (uses_out) *uses_out = std::move(uses);
   return t;
 }

@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "core/common/sample_stats.h"
 #include "core/mesh/io.h"
 #include "core/mesh/soup.h"
 #include "core/mesh/surface.h"
@@ -69,11 +70,6 @@ struct Topology {
   std::optional<int64_t> genus;      // sum over components; manifold only
 };
 
-struct EdgeLengthStats {
-  int64_t count = 0;
-  double min = 0, max = 0, mean = 0, median = 0;
-};
-
 struct MeshFindings {
   // The input as read.
   Topology input;
@@ -81,7 +77,7 @@ struct MeshFindings {
   int64_t triangles_after_triangulation = 0;
   Eigen::Vector3d bbox_min = Eigen::Vector3d::Zero(), bbox_max = Eigen::Vector3d::Zero();
   double bbox_diagonal = 0;
-  EdgeLengthStats edge_lengths;
+  SampleStats edge_lengths;
   int64_t sharp_edges = 0;  // interior manifold edges with dihedral > sharp_angle_degrees
   double sharp_angle_degrees = 45.0;
 

@@ -153,12 +153,7 @@ v1::InputReport input_report(const MeshFindings& f) {
   set_point(r.mutable_bbox_min(), f.bbox_min);
   set_point(r.mutable_bbox_max(), f.bbox_max);
   r.set_bbox_diagonal(f.bbox_diagonal);
-  auto* el = r.mutable_edge_length();
-  el->set_count(uint64_t(f.edge_lengths.count));
-  el->set_min(f.edge_lengths.min);
-  el->set_max(f.edge_lengths.max);
-  el->set_mean(f.edge_lengths.mean);
-  el->set_median(f.edge_lengths.median);
+  *r.mutable_edge_length() = to_statistics(f.edge_lengths);
   r.set_sharp_edges(uint64_t(f.sharp_edges));
   r.set_sharp_angle_deg(f.sharp_angle_degrees);
 

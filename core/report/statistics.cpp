@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace wq {
 
@@ -15,27 +16,19 @@ double quantile(std::vector<double> values, double q) {
   return values[k];
 }
 
-wavequad::v1::Statistics summarize(std::vector<double> values) {
+wavequad::v1::Statistics to_statistics(const SampleStats& stats) {
   wavequad::v1::Statistics s;
-  if (values.empty()) return s;
-  std::sort(values.begin(), values.end());
-  const size_t n = values.size();
-  double sum = 0;
-  for (double v : values) sum += v;
-  const double mean = sum / static_cast<double>(n);
-  double var = 0;
-  for (double v : values) var += (v - mean) * (v - mean);
-  s.set_count(n);
-  s.set_min(values.front());
-  s.set_max(values.back());
-  s.set_mean(mean);
-  s.set_std(std::sqrt(var / static_cast<double>(n)));
-  // Median: the middle value, or the mean of the two middle ones.
-  s.set_median(n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]));
-  const size_t rank90 = static_cast<size_t>(std::ceil(0.9 * static_cast<double>(n)));
-  s.set_p90(values[rank90 == 0 ? 0 : rank90 - 1]);
+  s.set_count(static_cast<uint64_t>(stats.count));
+  s.set_min(stats.min);
+  s.set_max(stats.max);
+  s.set_mean(stats.mean);
+  s.set_std(stats.std);
+  s.set_median(stats.median);
+  s.set_p90(stats.p90);
   return s;
 }
+
+wavequad::v1::Statistics summarize(std::vector<double> values) { return to_statistics(sample_stats(std::move(values))); }
 
 wavequad::v1::Histogram make_histogram(const std::vector<double>& values, double lower, double width,
                                        int bins) {

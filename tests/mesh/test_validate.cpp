@@ -56,6 +56,12 @@ TEST(Validate, CleanTetrahedron) {
   EXPECT_EQ(f.edge_lengths.count, 6);
   EXPECT_DOUBLE_EQ(f.edge_lengths.min, 1.0);
   EXPECT_DOUBLE_EQ(f.edge_lengths.max, std::sqrt(2.0));
+  // Three edges of 1 and three of sqrt 2: the median is the mean of the two
+  // middle ones, the nearest-rank 90th percentile the 6th.
+  EXPECT_DOUBLE_EQ(f.edge_lengths.mean, (1 + std::sqrt(2.0)) / 2);
+  EXPECT_DOUBLE_EQ(f.edge_lengths.median, (1 + std::sqrt(2.0)) / 2);
+  EXPECT_NEAR(f.edge_lengths.std, (std::sqrt(2.0) - 1) / 2, 1e-15);
+  EXPECT_DOUBLE_EQ(f.edge_lengths.p90, std::sqrt(2.0));
   // Angles between face normals: three at 90 deg, three at
   // 180 - acos(1/sqrt 3) = 125.3 deg.
   EXPECT_EQ(f.sharp_edges, 6);
