@@ -242,6 +242,79 @@ struct BoundarySegment {
   std::vector<int> edges;
 };
 
+// A path on the cut surface: its vertices from source to target, the edges
+// between them, and its cost. Empty when the target was not reached.
+struct CutPath {
+  double cost = std::numeric_limits<double>::infinity();
+  std::vector<int> vertices, edges;
+};
+
+// Dijkstra over the cut surface's edges, with buffers kept between
+// searches so each costs only what it visits. step(e, v, w) is the cost of
+// walking edge e from v to w, negative to forbid it. At most `budget`
+// vertices are settled.
+class PathSearch {
+ public:
+  explicit PathSearch(const CutSurface& s)
+      : s_(s), dist_(s.n_vertices(), std::numeric_limits<double>::infinity()), via_(s.n_vertices(), -1) {}
+
+  template <class Step>
+  CutPath run(int source, int target, const Step& step,
+              size_t budget = std::numeric_limits<size_t>::max()) {
+    using Item = std::pair<double, int>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> pq;
+    dist_[source] = 0;
+    touched_.push_back(source);
+    pq.push({0.0, source});
+    bool found = false;
+    size_t settled = 0;
+    while (!pq.empty()) {
+      const auto [d, v] = pq.top();
+      pq.pop();
+      if (d > dist_[v]) continue;
+      if (++settled > budget) break;
+      if (v == target) {
+        found = true;
+        break;
+      }
+      for (int i = s_.vertex_edge_offset[v]; i < s_.vertex_edge_offset[v + 1]; ++i) {
+        const int e = s_.vertex_edges[i];
+        const int w = s_.other_vertex(e, v);
+        const double cost = step(e, v, w);
+        if (cost < 0) continue;
+        const double nd = d + cost;
+        if (nd < dist_[w]) {
+          if (std::isinf(dist_[w])) touched_.push_back(w);
+          dist_[w] = nd;
+          via_[w] = e;
+          pq.push({nd, w});
+        }
+      }
+    }
+    CutPath path;
+    if (found) {
+      path.cost = dist_[target];
+      path.vertices.push_back(target);
+      for (int v = target; v != source;) {
+        path.edges.push_back(via_[v]);
+        v = s_.other_vertex(via_[v], v);
+        path.vertices.push_back(v);
+      }
+      std::reverse(path.vertices.begin(), path.vertices.end());
+      std::reverse(path.edges.begin(), path.edges.end());
+    }
+    for (int v : touched_) dist_[v] = std::numeric_limits<double>::infinity(), via_[v] = -1;
+    touched_.clear();
+    return path;
+  }
+
+ private:
+  const CutSurface& s_;
+  std::vector<double> dist_;
+  std::vector<int> via_;
+  std::vector<int> touched_;
+};
+
 }  // namespace
 
 QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fields,
@@ -536,9 +609,7 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
   std::vector<uint8_t> vertex_used(ns, 0);
   std::vector<int> diag_of_edge(ne, -1);
   std::vector<std::vector<int>> diagonals;  // cut-vertex paths, min -> max
-  std::vector<double> dist(ns, std::numeric_limits<double>::infinity());
-  std::vector<int> prev_edge(ns, -1);
-  std::vector<int> touched;
+  PathSearch search(s);
   std::vector<int> cell_order;
   for (int c = 0; c < static_cast<int>(cells.size()); ++c)
     if (cells[c].boundary_segment < 0) cell_order.push_back(c);
@@ -547,7 +618,6 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
     const bool pb = cells[b].touches_min && cells[b].touches_max;
     return pa > pb;
   });
-  using QItem = std::pair<double, int>;
   for (size_t oi = 0; oi < cell_order.size(); ++oi) {
     if ((oi & 0xff) == 0) {
       ctx.check_cancelled();
@@ -568,73 +638,35 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
     // sectors of the others pinch a few edges before they reach it (their
     // separatrices merge entering the maximum triangle). Pass 1, the
     // fallback, may leave both at a high cost.
-    bool found = false;
-    for (int pass = 0; pass < 2 && !found; ++pass) {
-      std::priority_queue<QItem, std::vector<QItem>, std::greater<QItem>> pq;
-      dist[src] = 0;
-      touched.push_back(src);
-      pq.push({0.0, src});
+    CutPath path;
+    for (int pass = 0; pass < 2 && path.vertices.empty(); ++pass) {
       // The fallback may roam outside the cell; bound its work so a hopeless
       // cell costs O(cell) and the whole stage stays O(n log n).
       const size_t budget = pass == 0 ? std::numeric_limits<size_t>::max()
                                       : static_cast<size_t>(options.fallback_search_factor * cell.corners) + 64;
-      size_t settled = 0;
-      while (!pq.empty()) {
-        const auto [d, v] = pq.top();
-        pq.pop();
-        if (d > dist[v]) continue;
-        if (++settled > budget) break;
-        if (v == dst) {
-          found = true;
-          break;
+      path = search.run(src, dst, [&](int e, int v, int w) {
+        if (s.edge_on_boundary(e) || diag_of_edge[e] >= 0 || blocked(w)) return -1.0;
+        const bool in_manifold = w == dst || dmin[w] == src || edge_ascends_to(e, cell.max_face);
+        if (pass == 0 && !in_manifold) return -1.0;
+        double factor;
+        if (edge_in_cell(e, c)) {
+          const bool inner_v = v == src || vertex_cell[v] == c, inner_w = w == dst || vertex_cell[w] == c;
+          factor = inner_v && inner_w ? 1.0 : options.cell_border_factor;
+        } else {
+          factor = in_manifold ? options.outside_cell_factor : options.outside_cell_penalty;
         }
-        for (int i = s.vertex_edge_offset[v]; i < s.vertex_edge_offset[v + 1]; ++i) {
-          const int e = s.vertex_edges[i];
-          if (s.edge_on_boundary(e) || diag_of_edge[e] >= 0) continue;
-          const int w = s.other_vertex(e, v);
-          if (blocked(w)) continue;
-          const bool in_manifold = w == dst || dmin[w] == src || edge_ascends_to(e, cell.max_face);
-          if (pass == 0 && !in_manifold) continue;
-          double factor;
-          if (edge_in_cell(e, c)) {
-            const bool inner_v = v == src || vertex_cell[v] == c, inner_w = w == dst || vertex_cell[w] == c;
-            factor = inner_v && inner_w ? 1.0 : options.cell_border_factor;
-          } else {
-            factor = in_manifold ? options.outside_cell_factor : options.outside_cell_penalty;
-          }
-          const double nd = d + edge_length[e] * factor;
-          if (nd < dist[w]) {
-            if (std::isinf(dist[w])) touched.push_back(w);
-            dist[w] = nd;
-            prev_edge[w] = e;
-            pq.push({nd, w});
-          }
-        }
-      }
-      if (!found) {
-        for (int v : touched) dist[v] = std::numeric_limits<double>::infinity(), prev_edge[v] = -1;
-        touched.clear();
-      }
+        return edge_length[e] * factor;
+      }, budget);
     }
-    if (found) {
-      std::vector<int> path{dst};
-      for (int v = dst; v != src;) {
-        v = s.other_vertex(prev_edge[v], v);
-        path.push_back(v);
-      }
-      std::reverse(path.begin(), path.end());
+    if (!path.vertices.empty()) {
       const int id = static_cast<int>(diagonals.size());
-      for (size_t i = 0; i + 1 < path.size(); ++i) {
-        diag_of_edge[prev_edge[path[i + 1]]] = id;
-        if (i > 0) vertex_used[path[i]] = 1;
-      }
-      diagonals.push_back(std::move(path));
+      for (int e : path.edges) diag_of_edge[e] = id;
+      for (size_t i = 1; i + 1 < path.vertices.size(); ++i) vertex_used[path.vertices[i]] = 1;
+      diagonals.push_back(std::move(path.vertices));
       cell.diagonal = id;
     } else {
       ++out.failed_diagonals;
     }
-    for (int v : touched) dist[v] = std::numeric_limits<double>::infinity(), prev_edge[v] = -1;
-    touched.clear();
   }
   if (out.failed_diagonals > 0) ctx.log().warn("msc: {} cells have no routable diagonal", out.failed_diagonals);
 
@@ -723,49 +755,14 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
   // one quad at a time, the shortest first.
   {
     std::vector<int> face_region(nf, -1);
-    std::vector<double> d(ns, std::numeric_limits<double>::infinity());
-    std::vector<int> via(ns, -1);
-    std::vector<int> reached;
     // Shortest path from a to b through the region's interior; empty if none.
     auto route = [&](int a, int b, int region) {
-      std::priority_queue<QItem, std::vector<QItem>, std::greater<QItem>> pq;
-      d[a] = 0;
-      reached.push_back(a);
-      pq.push({0.0, a});
-      bool found = false;
-      while (!pq.empty()) {
-        const auto [dv, v] = pq.top();
-        pq.pop();
-        if (dv > d[v]) continue;
-        if (v == b) {
-          found = true;
-          break;
-        }
-        for (int i = s.vertex_edge_offset[v]; i < s.vertex_edge_offset[v + 1]; ++i) {
-          const int e = s.vertex_edges[i];
-          if (s.edge_on_boundary(e) || diag_of_edge[e] >= 0) continue;
-          if (face_region[s.edge_faces[e][0]] != region || face_region[s.edge_faces[e][1]] != region) continue;
-          const int w = s.other_vertex(e, v);
-          if (w != b && (vertex_used[w] || is_node[w] || s.on_boundary[w])) continue;
-          const double nd = dv + edge_length[e];
-          if (nd < d[w]) {
-            if (std::isinf(d[w])) reached.push_back(w);
-            d[w] = nd;
-            via[w] = e;
-            pq.push({nd, w});
-          }
-        }
-      }
-      std::pair<double, std::vector<int>> result{std::numeric_limits<double>::infinity(), {}};
-      if (found) {
-        result.first = d[b];
-        for (int v = b; v != a; v = s.other_vertex(via[v], v)) result.second.push_back(v);
-        result.second.push_back(a);
-        std::reverse(result.second.begin(), result.second.end());
-      }
-      for (int v : reached) d[v] = std::numeric_limits<double>::infinity(), via[v] = -1;
-      reached.clear();
-      return result;
+      return search.run(a, b, [&](int e, int, int w) {
+        if (s.edge_on_boundary(e) || diag_of_edge[e] >= 0) return -1.0;
+        if (face_region[s.edge_faces[e][0]] != region || face_region[s.edge_faces[e][1]] != region) return -1.0;
+        if (w != b && (vertex_used[w] || is_node[w] || s.on_boundary[w])) return -1.0;
+        return edge_length[e];
+      });
     };
     for (int pass = 0; pass < options.max_split_passes; ++pass) {
       ctx.check_cancelled();
@@ -776,30 +773,26 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
         const int n = static_cast<int>(shape.corner_pos.size());
         if (!shape.reason.empty() || n < 6 || n % 2 != 0) continue;
         for (int f : comps[ci]) face_region[f] = static_cast<int>(ci);
-        std::pair<double, std::vector<int>> best{std::numeric_limits<double>::infinity(), {}};
+        CutPath best;
         for (int i = 0; i < (n == 6 ? 3 : n); ++i) {
           const int a = shape.loop[shape.corner_pos[i]].from;
           const int b = shape.loop[shape.corner_pos[(i + 3) % n]].from;
           if (s.mesh_vertex[a] == s.mesh_vertex[b]) continue;
           auto candidate = route(a, b, static_cast<int>(ci));
-          if (candidate.first < best.first) best = std::move(candidate);
+          if (candidate.cost < best.cost) best = std::move(candidate);
         }
-        if (best.second.empty())
+        if (best.vertices.empty())
           ctx.log().debug("msc: a region of {} faces with {} corners has no interior max-min path",
                           comps[ci].size(), n);
         for (int f : comps[ci]) face_region[f] = -1;
-        if (best.second.empty()) continue;
-        std::vector<int>& path = best.second;
+        if (best.vertices.empty()) continue;
+        std::vector<int>& path = best.vertices;
         const int first = s.mesh_vertex[path.front()];
         if (mesh_kind[first] > 0 || (mesh_kind[first] == 0 && fx.node[first] > 0))
           std::reverse(path.begin(), path.end());  // diagonals run min -> max
         const int id = static_cast<int>(diagonals.size());
-        for (size_t i = 0; i + 1 < path.size(); ++i) {
-          const int v = path[i], w = path[i + 1];
-          for (int k = s.vertex_edge_offset[v]; k < s.vertex_edge_offset[v + 1]; ++k)
-            if (s.other_vertex(s.vertex_edges[k], v) == w) diag_of_edge[s.vertex_edges[k]] = id;
-          if (i > 0) vertex_used[v] = 1;
-        }
+        for (int e : best.edges) diag_of_edge[e] = id;
+        for (size_t i = 1; i + 1 < path.size(); ++i) vertex_used[path[i]] = 1;
         diagonals.push_back(std::move(path));
         ++added;
       }
