@@ -6,6 +6,7 @@
 #include <google/protobuf/util/json_util.h>
 
 #include "core/common/errors.h"
+#include "core/mesh/refine.h"
 
 namespace wq::cli {
 
@@ -22,7 +23,7 @@ void add_remesh_flags(Args& args) {
   args.option("chart-repair-rounds", "3", "rounds of shrink-refine-recompute where charts are invalid");
   args.option("max-file-mb", "1024", "largest input file, MiB");
   args.option("max-vertices", "20000000", "largest input vertex count");
-  args.option("max-refined-vertices", "500000", "largest vertex count after refinement (the wave needs about 30 KB per vertex)");
+  args.option("max-refined-vertices", std::to_string(kDefaultMaxRefinedVertices), "largest vertex count after refinement (the wave needs about 30 KB per vertex)");
 }
 
 wavequad::v1::Constraints constraints_from_json(const std::string& json, const std::string& where) {

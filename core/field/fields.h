@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/common/context.h"
+#include "core/mesh/refine.h"
 #include "core/mesh/surface.h"
 #include "wavequad/v1/constraints.pb.h"
 
@@ -51,9 +52,7 @@ struct FieldOptions {
   bool area_weighted_curl = false;    // rows times sqrt|T|
   CurlConvention curl_convention = CurlConvention::Corrected;
   double samples_per_chart_side = 8;  // k_s of the refinement bound
-  // The wave's solve needs about 30 KB per vertex at this scale (block:
-  // 9 GB at 308K vertices), so the default keeps a job near 15 GB.
-  uint64_t max_refined_vertices = 500'000;
+  uint64_t max_refined_vertices = kDefaultMaxRefinedVertices;
   int max_refinement_rounds = 4;
   bool refine = true;
   // Chart sizes (unit frame) the size fields aim at when no constraint says

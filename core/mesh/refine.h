@@ -11,8 +11,13 @@
 
 namespace wq {
 
+// The default limit on the vertices after refinement, for the library and
+// the CLI alike. The wave's solve needs about 30 KB per vertex at this
+// scale (block: 9 GB at 308K vertices), so it keeps a job near 15 GB.
+inline constexpr uint64_t kDefaultMaxRefinedVertices = 500'000;
+
 struct RefineOptions {
-  uint64_t max_vertices = 500'000;  // LimitExceeded beyond this (FieldOptions::max_refined_vertices)
+  uint64_t max_vertices = kDefaultMaxRefinedVertices;  // LimitExceeded beyond this
   bool flip_for_quality = true;
   double flip_max_dihedral_deg = 1.0;  // only flip where the two faces are this flat
   int max_flip_passes = 10;

@@ -151,8 +151,7 @@ class Carrier {
     // feature span planes at right angles, and an edge's Y could find no
     // metric along it (1/eta^2 = 0: eta = inf on fandisk at 5000 quads).
     const std::vector<Eigen::Vector3d> vertex_normal = vertex_normals(mesh_);
-    auto to_vertex_plane = [&](int e, int v, Eigen::Vector3d& x, Eigen::Vector3d& y) {
-      frame(e, x, y);
+    auto to_vertex_plane = [&](int v, Eigen::Vector3d& x, Eigen::Vector3d& y) {
       const Eigen::Vector3d from = x.cross(y), to = vertex_normal[v];
       const double c = from.dot(to);
       if (c <= -0.99) return;  // no well-defined turn: keep the face's frame
@@ -164,9 +163,11 @@ class Carrier {
     std::vector<Eigen::Matrix3d> metric(nv, Eigen::Matrix3d::Zero());
     std::vector<int> count(nv, 0);
     auto add_metric = [&](int e) {
+      Eigen::Vector3d fx, fy;
+      frame(e, fx, fy);
       for (int v : ends(e)) {
-        Eigen::Vector3d x, y;
-        to_vertex_plane(e, v, x, y);
+        Eigen::Vector3d x = fx, y = fy;
+        to_vertex_plane(v, x, y);
         metric[v] += x * x.transpose() * std::exp(-2 * sizes.log_mu[e]) +
                      y * y.transpose() * std::exp(-2 * sizes.log_eta[e]);
         ++count[v];
@@ -190,7 +191,8 @@ class Carrier {
           continue;
         }
         Eigen::Vector3d x, y;
-        to_vertex_plane(e, v, x, y);
+        frame(e, x, y);
+        to_vertex_plane(v, x, y);
         const Eigen::Matrix3d m = metric[v] / count[v];
         sizes.log_mu[e] = -0.5 * std::log(x.dot(m * x));
         sizes.log_eta[e] = -0.5 * std::log(y.dot(m * y));

@@ -607,6 +607,9 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
     vc = vc == -2 ? corner_cell[c] : (vc == corner_cell[c] ? vc : -1);
   }
   std::vector<uint8_t> vertex_used(ns, 0);
+  // A vertex no diagonal may pass through: on another diagonal, a node, or
+  // on a cut.
+  auto reserved = [&](int v) { return vertex_used[v] || is_node[v] || s.on_boundary[v]; };
   std::vector<int> diag_of_edge(ne, -1);
   std::vector<std::vector<int>> diagonals;  // cut-vertex paths, min -> max
   PathSearch search(s);
@@ -626,10 +629,6 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
     const int c = cell_order[oi];
     Cell& cell = cells[c];
     const int src = cell.min_vertex, dst = cell.max_vertex;
-    auto blocked = [&](int v) {
-      if (v == src || v == dst) return false;
-      return vertex_used[v] || is_node[v] || s.on_boundary[v];
-    };
     // Pass 0 stays in the ascending manifold of the minimum (the vertices
     // whose descending paths end there), so the diagonals leave each
     // minimum in the cyclic order of its cells, and in the descending
@@ -645,7 +644,7 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
       const size_t budget = pass == 0 ? std::numeric_limits<size_t>::max()
                                       : static_cast<size_t>(options.fallback_search_factor * cell.corners) + 64;
       path = search.run(src, dst, [&](int e, int v, int w) {
-        if (s.edge_on_boundary(e) || diag_of_edge[e] >= 0 || blocked(w)) return -1.0;
+        if (s.edge_on_boundary(e) || diag_of_edge[e] >= 0 || (w != dst && reserved(w))) return -1.0;
         const bool in_manifold = w == dst || dmin[w] == src || edge_ascends_to(e, cell.max_face);
         if (pass == 0 && !in_manifold) return -1.0;
         double factor;
@@ -760,7 +759,7 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
       return search.run(a, b, [&](int e, int, int w) {
         if (s.edge_on_boundary(e) || diag_of_edge[e] >= 0) return -1.0;
         if (face_region[s.edge_faces[e][0]] != region || face_region[s.edge_faces[e][1]] != region) return -1.0;
-        if (w != b && (vertex_used[w] || is_node[w] || s.on_boundary[w])) return -1.0;
+        if (w != b && reserved(w)) return -1.0;
         return edge_length[e];
       });
     };

@@ -6,16 +6,6 @@
 
 namespace wq {
 
-double quantile(std::vector<double> values, double q) {
-  if (values.empty()) return 0.0;
-  q = std::clamp(q, 0.0, 1.0);
-  // Nearest rank: the smallest value with at least q of the sample at or below it.
-  size_t rank = static_cast<size_t>(std::ceil(q * static_cast<double>(values.size())));
-  size_t k = rank == 0 ? 0 : rank - 1;
-  std::nth_element(values.begin(), values.begin() + k, values.end());
-  return values[k];
-}
-
 wavequad::v1::Statistics to_statistics(const SampleStats& stats) {
   wavequad::v1::Statistics s;
   s.set_count(static_cast<uint64_t>(stats.count));

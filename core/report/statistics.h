@@ -17,7 +17,4 @@ wavequad::v1::Statistics to_statistics(const SampleStats& stats);
 wavequad::v1::Histogram make_histogram(const std::vector<double>& values, double lower, double width,
                                        int bins);
 
-// The value at fraction q in [0, 1] of the sorted sample (nearest rank).
-double quantile(std::vector<double> values, double q);
-
 }  // namespace wq
