@@ -44,6 +44,20 @@ void keep_libraries_on_this_thread() {
     set_one_thread("omp_set_num_threads");
   }
 }
+// CHOLMOD by default orders with AMD and, when AMD's fill looks high, with
+// METIS too, keeping the better. METIS draws from a random generator whose
+// state is process-wide, so its ordering, CHOLMOD's pick and with them the
+// last bits of every solve depended on what else the process had done: the
+// same fandisk job gave 2057 quads in a test's in-process server and 2027
+// alone, because the wave and the complex amplify last-bit differences. AMD
+// alone has no state, so a request gives the same result in any process and
+// beside any other job (fandisk at 2000 quads: 48.4 s against 50.5 s).
+template <class Cholmod>
+void order_with_amd_only(Cholmod& solver) {
+  cholmod_common& c = solver.cholmod();
+  c.nmethods = 1;
+  c.method[0].ordering = CHOLMOD_AMD;
+}
 }  // namespace
 
 struct SparseSolver::Impl {
@@ -96,10 +110,12 @@ void SparseSolver::analyze(const SparseMatrix& a) {
 #ifdef WAVEQUAD_HAVE_CHOLMOD
     case SparseBackend::CholmodSupernodal:
       m.supernodal = std::make_unique<Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower>>();
+      order_with_amd_only(*m.supernodal);
       m.supernodal->analyzePattern(a);
       break;
     case SparseBackend::CholmodSimplicial:
       m.simplicial = std::make_unique<Eigen::CholmodSimplicialLDLT<SparseMatrix, Eigen::Lower>>();
+      order_with_amd_only(*m.simplicial);
       m.simplicial->analyzePattern(a);
       break;
 #endif
