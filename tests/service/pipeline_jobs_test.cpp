@@ -15,8 +15,9 @@ namespace wq::test {
 namespace {
 
 // The in-process remesh of a shared mesh (what `wavequad remesh` runs), or
-// why it failed. These tests run the torus, which the pipeline remeshes: a
-// failure there is a failure of the test, not a reason to skip it.
+// why it failed. These tests run meshes the pipeline remeshes (fandisk at
+// 2000 quads, the torus): a failure there is a failure of the test, not a
+// reason to skip it.
 struct InProcess {
   std::optional<RemeshOutput> out;
   std::string error;
@@ -100,18 +101,23 @@ void expect_pipeline_order(const std::vector<std::string>& stages) {
     EXPECT_NE(std::find(stages.begin(), stages.end(), s), stages.end()) << "no progress for stage " << s;
 }
 
-TEST(PipelineJobs, TorusResultEqualsInProcessRemeshAndWatchersAgree) {
+// fandisk at 2000 quads, about 50 s. The in-process run goes beside the
+// server's job on purpose: a result must not depend on what else the process
+// runs (the solver's ordering once made this job 2057 quads on the server
+// and 2027 in-process). The watches get 10 minutes.
+TEST(PipelineJobs, FandiskResultEqualsInProcessRemeshAndWatchersAgree) {
   auto o = loopback_options();
   o.workers = 2;
   TestServer s(o);
-  v1::CreateJobRequest cr = create_request(draco_of("torus.obj"));
+  v1::CreateJobRequest cr = create_request(draco_of("fandisk.off"));
+  cr.mutable_request()->mutable_constraints()->mutable_targets()->set_quads(2000);
   v1::Job job;
   auto ctx = context();
   ASSERT_TRUE(s.stub->CreateJob(ctx.get(), cr, &job).ok());
 
   std::vector<v1::JobEvent> first, second;
   grpc::Status st1, st2;
-  std::thread a([&] { first = watch_all(*s.stub, job.name(), true, &st1, 300, 0); });
+  std::thread a([&] { first = watch_all(*s.stub, job.name(), true, &st1, 600, 0); });
   // The second watcher attaches once the job is past its first stage.
   std::thread b([&] {
     for (int i = 0; i < 3000; ++i) {
@@ -123,9 +129,9 @@ TEST(PipelineJobs, TorusResultEqualsInProcessRemeshAndWatchersAgree) {
         break;
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
-    second = watch_all(*s.stub, job.name(), false, &st2);
+    second = watch_all(*s.stub, job.name(), false, &st2, 600);
   });
-  InProcess local = remesh_in_process("torus.obj", cr.request());
+  InProcess local = remesh_in_process("fandisk.off", cr.request());
   a.join();
   b.join();
   ASSERT_TRUE(local.out) << local.error;
