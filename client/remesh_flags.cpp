@@ -1,6 +1,7 @@
 #include "client/remesh_flags.h"
 
 #include <fstream>
+#include <iostream>
 #include <sstream>
 
 #include <google/protobuf/util/json_util.h>
@@ -94,6 +95,13 @@ RemeshRequestSpec remesh_spec_from_flags(const Args& args) {
   spec.options.set_max_refined_vertices(uint64_t(mr));
   spec.pipeline.repair.limits = spec.read;
   return spec;
+}
+
+void warn_about_inverted_quads(const wavequad::v1::Report& report, const std::string& out_path) {
+  const auto& q = report.quads();
+  if (q.inverted_quads() == 0) return;
+  std::cerr << "wavequad: warning: " << q.inverted_quads() << " of " << q.quads() << " quads in '" << out_path
+            << "' are inverted (a corner's scaled Jacobian <= 0, the lowest " << q.scaled_jacobian().min() << ")\n";
 }
 
 }  // namespace wq::cli

@@ -26,6 +26,10 @@ void add_remesh_flags(Args& args);
 // bad constraints file.
 RemeshRequestSpec remesh_spec_from_flags(const Args& args);
 
+// A result with inverted quads is written, but never silently: prints how
+// many quads of out_path are inverted, if any, to stderr.
+void warn_about_inverted_quads(const wavequad::v1::Report& report, const std::string& out_path);
+
 // Parses a Constraints message from protobuf JSON; `where` names the source.
 wavequad::v1::Constraints constraints_from_json(const std::string& json, const std::string& where);
 

@@ -12,6 +12,7 @@
 
 #include <google/protobuf/util/json_util.h>
 
+#include "client/remesh_flags.h"
 #include "core/common/errors.h"
 #include "core/mesh/draco_codec.h"
 #include "core/mesh/io.h"
@@ -203,7 +204,10 @@ v1::JobEvent follow_job(const Remote& remote, const std::string& name, bool incl
 }
 
 void write_result(const v1::RemeshResult& result, const std::string& out_path, const std::string& report_path) {
-  if (!out_path.empty()) write_mesh(out_path, decode_draco(result.mesh_draco()));
+  if (!out_path.empty()) {
+    write_mesh(out_path, decode_draco(result.mesh_draco()));
+    warn_about_inverted_quads(result.report(), out_path);
+  }
   if (!report_path.empty()) {
     std::string json;
     google::protobuf::util::JsonPrintOptions opt;

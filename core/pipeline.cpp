@@ -369,6 +369,11 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
     t.figure("mean_abs_deviation_from_90", report.quads().mean_abs_deviation_from_90());
     t.figure("fit_error_median", report.fit_error().error().median());
     t.figure("hausdorff_relative", report.distances().hausdorff_relative());
+    t.figure("inverted_quads", double(report.quads().inverted_quads()));
+    if (report.quads().inverted_quads() > 0)
+      ctx.log().warn("report: {} of {} quads are inverted (a corner's scaled Jacobian <= 0, the lowest {:.3g})",
+                     report.quads().inverted_quads(), report.quads().quads(),
+                     report.quads().scaled_jacobian().min());
     t.done();
   }
   out.mesh = art.quads.mesh;

@@ -4,6 +4,8 @@
 
 #include <array>
 #include <cstdio>
+#include <fstream>
+#include <iterator>
 #include <string>
 
 namespace wq::test {
@@ -14,12 +16,14 @@ inline const std::string kData = WAVEQUAD_TEST_DATA;
 struct CliRun {
   int code = -1;
   std::string out;  // stdout
+  std::string err;  // stderr, when run() was given a file for it
 };
 
-// `wavequad ARGS` with stderr discarded: its exit code and stdout.
-inline CliRun run(const std::string& args) {
+// `wavequad ARGS`: its exit code and stdout; stderr goes to err_path and
+// comes back in `err`, or is discarded when err_path is empty.
+inline CliRun run(const std::string& args, const std::string& err_path = "") {
   CliRun r;
-  const std::string cmd = kBinary + " " + args + " 2>/dev/null";
+  const std::string cmd = kBinary + " " + args + " 2>" + (err_path.empty() ? "/dev/null" : err_path);
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return r;
   std::array<char, 4096> buf;
@@ -27,6 +31,10 @@ inline CliRun run(const std::string& args) {
   while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
   const int st = pclose(p);
   r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  if (!err_path.empty()) {
+    std::ifstream f(err_path, std::ios::binary);
+    r.err.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+  }
   return r;
 }
 

@@ -41,8 +41,10 @@ TEST(CliRemeshReport, WritesReportPictureAndPage) {
   const std::string obj = tmp("square.obj"), json = tmp("r.json"), png = tmp("p.png"), html = tmp("h.html");
   for (const auto& f : {obj, json, png, html}) std::filesystem::remove(f);
   CliRun r = run("remesh " + kData + "/square.off -o " + obj + kSquare + " --report " + json + " --picture " + png +
-                 " --html " + html);
+                     " --html " + html,
+                 tmp("square.err"));
   ASSERT_EQ(r.code, 0);
+  EXPECT_EQ(r.err, "");  // --quiet, and no quad is inverted
 
   // The mesh written: all quads.
   const wq::PolygonSoup mesh = wq::read_mesh(obj);
@@ -89,6 +91,26 @@ TEST(CliRemeshReport, WritesReportPictureAndPage) {
   EXPECT_TRUE(has(page, "data:image/png;base64,"));
   EXPECT_TRUE(has(page, "<svg"));
   EXPECT_FALSE(has(page, "src=\"http"));
+}
+
+// A mesh with inverted quads is written, but never silently. fandisk at 2000
+// quads has some today (corners at feature nodes with one chart on a side):
+// stderr must say how many, as the report does; without any, it must not.
+TEST(CliRemeshReport, InvertedQuadsInTheWrittenMeshAreReported) {
+  const std::string obj = tmp("fandisk.obj"), json = tmp("fandisk.json");
+  CliRun r = run("remesh " + kData + "/fandisk.off -o " + obj + " --quads 2000 --quiet --report " + json,
+                 tmp("fandisk.err"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  wavequad::v1::Report rep;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(slurp(json), &rep).ok());
+  const uint64_t inverted = rep.quads().inverted_quads();
+  const std::string line = "wavequad: warning: " + std::to_string(inverted) + " of " +
+                           std::to_string(rep.quads().quads()) + " quads in '" + obj + "' are inverted";
+  EXPECT_EQ(has(r.err, line), inverted > 0) << r.err;
+  EXPECT_EQ(has(r.err, "inverted"), inverted > 0) << r.err;
+  const auto& figures = rep.stages(rep.stages_size() - 1).figures();
+  ASSERT_TRUE(figures.count("inverted_quads"));
+  EXPECT_EQ(figures.at("inverted_quads"), double(inverted));
 }
 
 TEST(CliRemeshReport, HelpAndUnwritablePaths) {
