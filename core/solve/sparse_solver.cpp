@@ -26,23 +26,25 @@ constexpr int kSupernodalMinSize = 1000;
 // down by its fork handler even while another thread is inside a BLAS call,
 // which then waits forever (a server that forked a process while a worker
 // factorized hung in exec_blas_async), and on 2 cores its threads made the
-// wave's factorizations about 2x slower. Looked up at run time because the
-// BLAS behind libblas.so.3 is chosen by the system, and may not be OpenBLAS.
-// Calls the library function `name(1)` if the process has it.
-void set_one_thread(const char* name) {
-  using SetThreads = void (*)(int);
-  if (auto set = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, name))) set(1);
+// wave's factorizations about 2x slower. CHOLMOD's supernodal loops ask
+// OpenMP for 4 threads in the loop itself (num_threads), past any
+// omp_set_num_threads; no active parallel level is what keeps them on the
+// caller (fandisk at 2000 quads: the same mesh in 37.4 s instead of 45.4 s,
+// 6.7 s of system time instead of 12.1 s). Looked up at run time because the BLAS behind
+// libblas.so.3 is chosen by the system, and may not be OpenBLAS.
+// Calls the library function `name(value)` if the process has it.
+void call_if_present(const char* name, int value) {
+  using SetInt = void (*)(int);
+  if (auto set = reinterpret_cast<SetInt>(dlsym(RTLD_DEFAULT, name))) set(value);
 }
 // Before every analysis and factorization (the solves follow them on the
-// same thread): OpenBLAS's count is per process, OpenMP's per thread.
+// same thread). Both settings are per process.
 void keep_libraries_on_this_thread() {
-  static std::once_flag blas_once;
-  std::call_once(blas_once, [] { set_one_thread("openblas_set_num_threads"); });
-  thread_local bool omp_set = false;
-  if (!omp_set) {
-    omp_set = true;
-    set_one_thread("omp_set_num_threads");
-  }
+  static std::once_flag once;
+  std::call_once(once, [] {
+    call_if_present("openblas_set_num_threads", 1);
+    call_if_present("omp_set_max_active_levels", 0);
+  });
 }
 // CHOLMOD by default orders with AMD and, when AMD's fill looks high, with
 // METIS too, keeping the better. METIS draws from a random generator whose
