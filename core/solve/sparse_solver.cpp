@@ -30,9 +30,9 @@ constexpr int kSupernodalMinSize = 1000;
 // OpenMP for 4 threads in the loop itself (num_threads), past any
 // omp_set_num_threads; no active parallel level is what keeps them on the
 // caller (fandisk at 2000 quads: the same mesh in 37.4 s instead of 45.4 s,
-// 6.7 s of system time instead of 12.1 s). Looked up at run time because the BLAS behind
-// libblas.so.3 is chosen by the system, and may not be OpenBLAS.
-// Calls the library function `name(value)` if the process has it.
+// 6.7 s of system time instead of 12.1 s). Looked up at run time because
+// the BLAS behind libblas.so.3 is chosen by the system, and may not be
+// OpenBLAS. Calls the library function `name(value)` if the process has it.
 void call_if_present(const char* name, int value) {
   using SetInt = void (*)(int);
   if (auto set = reinterpret_cast<SetInt>(dlsym(RTLD_DEFAULT, name))) set(value);
@@ -47,13 +47,13 @@ void keep_libraries_on_this_thread() {
   });
 }
 // CHOLMOD by default orders with AMD and, when AMD's fill looks high, with
-// METIS too, keeping the better. METIS draws from a random generator whose
-// state is process-wide, so its ordering, CHOLMOD's pick and with them the
-// last bits of every solve depended on what else the process had done: the
-// same fandisk job gave 2057 quads in a test's in-process server and 2027
-// alone, because the wave and the complex amplify last-bit differences. AMD
-// alone has no state, so a request gives the same result in any process and
-// beside any other job (fandisk at 2000 quads: 48.4 s against 50.5 s).
+// METIS too, keeping the better. METIS randomizes from a process-wide state,
+// so its ordering, CHOLMOD's pick and with them the last bits of every solve
+// depended on what else the process had done: the same fandisk job gave 2057
+// quads in a test's in-process server and 2027 alone, because the wave and
+// the complex amplify last-bit differences. AMD alone has no state, so a
+// request gives the same result in any process and beside any other job
+// (fandisk at 2000 quads: 48.4 s against 50.5 s).
 template <class Cholmod>
 void order_with_amd_only(Cholmod& solver) {
   cholmod_common& c = solver.cholmod();
