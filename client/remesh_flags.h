@@ -1,7 +1,8 @@
 #pragma once
 // The remesh options shared by `remesh` (in-process) and `submit` (remote):
 // one set of flags, turned into the protobuf Constraints and RemeshOptions
-// the pipeline and the service both read.
+// the pipeline and the service both read; and the warning both print about
+// the mesh they write.
 #include "client/cli.h"
 #include "core/mesh/io.h"
 #include "core/pipeline.h"

@@ -607,11 +607,23 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
     vc = vc == -2 ? corner_cell[c] : (vc == corner_cell[c] ? vc : -1);
   }
   std::vector<uint8_t> vertex_used(ns, 0);
-  // A vertex no diagonal may pass through: on another diagonal, a node, or
-  // on a cut.
-  auto reserved = [&](int v) { return vertex_used[v] || is_node[v] || s.on_boundary[v]; };
   std::vector<int> diag_of_edge(ne, -1);
   std::vector<std::vector<int>> diagonals;  // cut-vertex paths, min -> max
+  // No diagonal walks a cut or another diagonal's edge, nor passes through a
+  // vertex on another diagonal, a node or a cut on its way to `target`.
+  auto closed = [&](int e, int w, int target) {
+    return s.edge_on_boundary(e) || diag_of_edge[e] >= 0 ||
+           (w != target && (vertex_used[w] || is_node[w] || s.on_boundary[w]));
+  };
+  // Takes a found path (vertices min -> max) as the next diagonal: its edges
+  // and inner vertices are closed to the others. Returns its id.
+  auto add_diagonal = [&](CutPath& path) {
+    const int id = static_cast<int>(diagonals.size());
+    for (int e : path.edges) diag_of_edge[e] = id;
+    for (size_t i = 1; i + 1 < path.vertices.size(); ++i) vertex_used[path.vertices[i]] = 1;
+    diagonals.push_back(std::move(path.vertices));
+    return id;
+  };
   PathSearch search(s);
   std::vector<int> cell_order;
   for (int c = 0; c < static_cast<int>(cells.size()); ++c)
@@ -644,7 +656,7 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
       const size_t budget = pass == 0 ? std::numeric_limits<size_t>::max()
                                       : static_cast<size_t>(options.fallback_search_factor * cell.corners) + 64;
       path = search.run(src, dst, [&](int e, int v, int w) {
-        if (s.edge_on_boundary(e) || diag_of_edge[e] >= 0 || (w != dst && reserved(w))) return -1.0;
+        if (closed(e, w, dst)) return -1.0;
         const bool in_manifold = w == dst || dmin[w] == src || edge_ascends_to(e, cell.max_face);
         if (pass == 0 && !in_manifold) return -1.0;
         double factor;
@@ -658,11 +670,7 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
       }, budget);
     }
     if (!path.vertices.empty()) {
-      const int id = static_cast<int>(diagonals.size());
-      for (int e : path.edges) diag_of_edge[e] = id;
-      for (size_t i = 1; i + 1 < path.vertices.size(); ++i) vertex_used[path.vertices[i]] = 1;
-      diagonals.push_back(std::move(path.vertices));
-      cell.diagonal = id;
+      cell.diagonal = add_diagonal(path);
     } else {
       ++out.failed_diagonals;
     }
@@ -757,9 +765,8 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
     // Shortest path from a to b through the region's interior; empty if none.
     auto route = [&](int a, int b, int region) {
       return search.run(a, b, [&](int e, int, int w) {
-        if (s.edge_on_boundary(e) || diag_of_edge[e] >= 0) return -1.0;
+        if (closed(e, w, b)) return -1.0;
         if (face_region[s.edge_faces[e][0]] != region || face_region[s.edge_faces[e][1]] != region) return -1.0;
-        if (w != b && reserved(w)) return -1.0;
         return edge_length[e];
       });
     };
@@ -785,14 +792,10 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
                           comps[ci].size(), n);
         for (int f : comps[ci]) face_region[f] = -1;
         if (best.vertices.empty()) continue;
-        std::vector<int>& path = best.vertices;
-        const int first = s.mesh_vertex[path.front()];
+        const int first = s.mesh_vertex[best.vertices.front()];
         if (mesh_kind[first] > 0 || (mesh_kind[first] == 0 && fx.node[first] > 0))
-          std::reverse(path.begin(), path.end());  // diagonals run min -> max
-        const int id = static_cast<int>(diagonals.size());
-        for (int e : best.edges) diag_of_edge[e] = id;
-        for (size_t i = 1; i + 1 < path.size(); ++i) vertex_used[path[i]] = 1;
-        diagonals.push_back(std::move(path));
+          std::reverse(best.vertices.begin(), best.vertices.end());  // diagonals run min -> max
+        add_diagonal(best);
         ++added;
       }
       out.split_diagonals += added;
