@@ -168,6 +168,18 @@ int run_remesh(int argc, char** argv) {
   RemeshOutput result;
   try {
     result = remesh(soup, spec.constraints, spec.options, ctx, spec.pipeline, &art);
+  } catch (const NumericalFailure&) {
+    // What the stages made before the failure is what shows why it failed.
+    printer.finish();
+    if (!args.get("dump").empty()) {
+      try {
+        write_dump(args.get("dump"), art);
+        std::cerr << "wavequad: wrote what the stages made before the failure to " << args.get("dump") << "\n";
+      } catch (const std::exception& e) {  // the failure, not the dump, is the news
+        std::cerr << "wavequad: no dump of the failed run: " << e.what() << "\n";
+      }
+    }
+    throw;
   } catch (...) {
     printer.finish();
     throw;

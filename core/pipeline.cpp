@@ -176,6 +176,7 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
   const uint64_t refined_vertex_limit = fopt.max_refined_vertices;
   uint64_t first_round_vertices = 0;
   std::string repair_failure;  // why the charts failed, while a repair round runs
+  Surface failed_round_surface;  // the surface art's fields, wave and complex belong to, meanwhile
   for (int round = 0;; ++round) {
     {
       StageTimer t(ctx, report, "fields");
@@ -190,6 +191,8 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
         art.fields = compute_fields(surface, working, fopt, ctx);
       } catch (const LimitExceeded&) {
         if (repair_failure.empty()) throw;
+        // The artifacts (for --dump) are the failed round's: give them back its surface.
+        surface = std::move(failed_round_surface);
         std::ostringstream msg;
         msg << repair_failure << "; repairing them would refine the surface past " << fopt.max_refined_vertices
             << " vertices (" << popt.repair_max_growth << " times the first round's)";
@@ -307,6 +310,7 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
       const double chart_size = std::exp(log_size / std::max(1, n));
       sc->set_size(popt.repair_shrink * surface.to_unit.length_to_input(chart_size / s));
     }
+    failed_round_surface = std::move(surface);
     surface = prepared;
   }
 

@@ -113,6 +113,30 @@ TEST(CliRemeshReport, InvertedQuadsInTheWrittenMeshAreReported) {
   EXPECT_EQ(figures.at("inverted_quads"), double(inverted));
 }
 
+// A failed remesh writes no mesh, but --dump still writes what the stages
+// made, which is what shows why the charts failed (block.off at 2000 quads
+// leaves charts that are not 4-sided disks; no repair round here).
+TEST(CliRemeshReport, FailedRemeshStillDumpsItsStages) {
+  const std::string obj = tmp("block.obj"), dir = tmp("block_dump");
+  std::filesystem::remove_all(dir);
+  std::filesystem::remove(obj);
+  CliRun r = run("remesh " + std::string(WAVEQUAD_SHARED_MESHES) + "/block.off -o " + obj +
+                     " --quads 2000 --chart-repair-rounds 0 --quiet --dump " + dir,
+                 tmp("block.err"));
+  ASSERT_EQ(r.code, 70) << r.err;
+  EXPECT_TRUE(has(r.err, "give no valid quad chart")) << r.err;
+  EXPECT_TRUE(has(r.err, "wrote what the stages made before the failure to " + dir)) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(obj));
+  for (const char* f : {"fields.ply", "cross.ply", "features.ply", "wave_cc.ply", "msc_critical_points.ply",
+                        "quasi_dual_edges.obj", "charts.ply"}) {
+    const std::string path = dir + "/" + f;
+    ASSERT_TRUE(std::filesystem::exists(path)) << path;
+    EXPECT_GT(std::filesystem::file_size(path), 100u) << path;
+  }
+  // The charts dump marks the failed regions with chart id -1.
+  EXPECT_TRUE(has(slurp(dir + "/charts.ply"), "-1: invalid region"));
+}
+
 TEST(CliRemeshReport, HelpAndUnwritablePaths) {
   CliRun h = run("remesh --help");
   EXPECT_EQ(h.code, 0);

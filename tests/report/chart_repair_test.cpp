@@ -6,8 +6,11 @@
 #include <gtest/gtest.h>
 
 #include "core/common/errors.h"
+#include "core/field/dump.h"
 #include "core/mesh/io.h"
+#include "core/msc/dump.h"
 #include "core/pipeline.h"
+#include "core/wave/dump.h"
 
 namespace wq {
 namespace {
@@ -29,6 +32,13 @@ TEST(ChartRepair, RefinementPastTheGrowthCapFailsNamingTheRegions) {
     EXPECT_NE(what.find("would refine the surface past"), std::string::npos) << what;
     EXPECT_NE(what.find("in input units"), std::string::npos) << what;
   }
+  // The repair round that stopped at the cap left the failed round's
+  // surface, so what the stages made (for --dump) still belongs to it.
+  const std::string dir = ::testing::TempDir() + "/wq_chart_repair_dump";
+  EXPECT_NO_THROW(dump_fields(dir, art.surface, art.fields));
+  EXPECT_NO_THROW(dump_wave(dir, art.surface, art.wave));
+  EXPECT_NO_THROW(dump_msc(dir, art.surface, art.complex));
+  EXPECT_FALSE(art.complex.invalid_regions.empty());
 }
 
 }  // namespace
