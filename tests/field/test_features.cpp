@@ -97,5 +97,15 @@ TEST(Features, ShortAutomaticNetworksAreDroppedButBoundariesStay) {
   EXPECT_EQ(features_of(g, opt).feature_edge_count(), 8u);
 }
 
+TEST(Features, ANetworkShorterThanOneChartIsDropped) {
+  // A cube's creases form one network of 12 edges: 12 x 0.05 = 0.6 is longer
+  // than the chart (0.5) and stays; 12 x 0.04 = 0.48 is shorter and goes.
+  FieldOptions opt;
+  opt.target_mu = 0.5;
+  opt.target_eta = 0.8;  // the smaller chart size is the bound
+  EXPECT_EQ(features_of(surface_as_is(make_cube(2, 0.05)), opt).feature_edge_count(), 24u);
+  EXPECT_EQ(features_of(surface_as_is(make_cube(2, 0.04)), opt).feature_edge_count(), 0u);
+}
+
 }  // namespace
 }  // namespace wq
