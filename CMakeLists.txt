@@ -23,20 +23,22 @@ find_package(PNG REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HIREDIS REQUIRED IMPORTED_TARGET hiredis)
 
-# SuiteSparse on Debian 12 ships neither a CMake config nor a .pc for CHOLMOD.
+# SuiteSparse on Debian 12 ships neither a CMake config nor a .pc for CHOLMOD
+# and UMFPACK.
 find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse)
 find_library(CHOLMOD_LIBRARY cholmod)
+find_library(UMFPACK_LIBRARY umfpack)
 find_library(SUITESPARSECONFIG_LIBRARY suitesparseconfig)
-if(CHOLMOD_INCLUDE_DIR AND CHOLMOD_LIBRARY AND SUITESPARSECONFIG_LIBRARY)
+if(CHOLMOD_INCLUDE_DIR AND CHOLMOD_LIBRARY AND UMFPACK_LIBRARY AND SUITESPARSECONFIG_LIBRARY)
   add_library(wavequad_cholmod INTERFACE)
   target_include_directories(wavequad_cholmod INTERFACE ${CHOLMOD_INCLUDE_DIR})
-  target_link_libraries(wavequad_cholmod INTERFACE ${CHOLMOD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY})
+  target_link_libraries(wavequad_cholmod INTERFACE ${CHOLMOD_LIBRARY} ${UMFPACK_LIBRARY} ${SUITESPARSECONFIG_LIBRARY})
   target_compile_definitions(wavequad_cholmod INTERFACE WAVEQUAD_HAVE_CHOLMOD=1)
   set(WAVEQUAD_HAVE_CHOLMOD ON)
   message(STATUS "CHOLMOD: ${CHOLMOD_LIBRARY}")
 else()
   add_library(wavequad_cholmod INTERFACE)
-  message(STATUS "CHOLMOD not found: sparse solves use Eigen's SimplicialLDLT")
+  message(STATUS "CHOLMOD or UMFPACK not found: sparse solves use Eigen's SimplicialLDLT and SparseLU")
 endif()
 
 set(WAVEQUAD_WARNINGS -Wall -Wextra)

@@ -17,9 +17,9 @@ RUN cmake -S /src -B /build -G Ninja -DCMAKE_BUILD_TYPE=Release \
  && strip /build/server/wavequad-server /build/client/wavequad
 
 FROM debian:bookworm-slim AS runtime
-ARG RUNTIME_PACKAGES="libabsl20220623 libcholmod3 libdraco7 libfmt9 libgrpc++1.51 libgrpc29 libhiredis0.14 libopenmesh1 libpng16-16 libprotobuf32 libspdlog1.10"
+ARG RUNTIME_PACKAGES="libabsl20220623 libcholmod3 libdraco7 libfmt9 libgrpc++1.51 libgrpc29 libhiredis0.14 libopenmesh1 libpng16-16 libprotobuf32 libspdlog1.10 libumfpack5"
 # OpenBLAS is loaded through libblas.so.3 (Debian's alternatives), not
-# linked directly; CHOLMOD's supernodal factorization runs on it.
+# linked directly; CHOLMOD's supernodal factorization and UMFPACK run on it.
 ARG BLAS_PACKAGES="libopenblas0-pthread"
 RUN apt-get update \
  && apt-get install -y --no-install-recommends ${RUNTIME_PACKAGES} ${BLAS_PACKAGES} \

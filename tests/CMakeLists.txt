@@ -29,6 +29,7 @@ function(wavequad_test_dir dir lib)
   gtest_discover_tests(test_${dir} DISCOVERY_TIMEOUT 120 PROPERTIES LABELS "${labels}" TIMEOUT 900)
 endfunction()
 
+wavequad_test_dir(solve wavequad_solve)
 wavequad_test_dir(mesh wavequad_mesh)
 wavequad_test_dir(field wavequad_field)
 wavequad_test_dir(wave wavequad_wave)

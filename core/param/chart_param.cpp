@@ -11,10 +11,10 @@
 
 #include <Eigen/Dense>
 #include <Eigen/SparseCore>
-#include <Eigen/SparseLU>
 
 #include "core/common/errors.h"
 #include "core/param/chart_topology.h"
+#include "core/solve/sparse_solver.h"
 
 namespace wq {
 
@@ -195,14 +195,7 @@ std::vector<Vec2> floater_maps(const TriMesh& mesh, const ChartTopology& topo,
   Eigen::SparseMatrix<double> a(n, n);
   a.setFromTriplets(trip.begin(), trip.end());
   a.makeCompressed();
-  Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
-  lu.compute(a);
-  if (lu.info() != Eigen::Success)
-    throw NumericalFailure("param: the Floater system could not be factorized: " +
-                           lu.lastErrorMessage());
-  const Eigen::MatrixXd x = lu.solve(rhs);
-  if (lu.info() != Eigen::Success || !x.allFinite())
-    throw NumericalFailure("param: the Floater solve failed");
+  const Eigen::MatrixXd x = solve_lu(a, rhs, "param: the Floater system");
   for (int v = 0; v < nv; ++v)
     if (index[v] >= 0) uv[v] = Vec2(x(index[v], 0), x(index[v], 1));
   return uv;
@@ -500,16 +493,11 @@ bool solve_relaxation(const TriMesh& mesh, const ChartTopology& topo, const Quas
   Eigen::SparseMatrix<double> a(n, n);
   a.setFromTriplets(trip.begin(), trip.end());
   a.makeCompressed();
-  Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
-  lu.compute(a);
-  if (lu.info() != Eigen::Success) {
-    ctx.log().warn("param: relaxation system not factorizable ({}); keeping Step 0",
-                   lu.lastErrorMessage());
-    return false;
-  }
-  const Eigen::VectorXd x = lu.solve(rhs);
-  if (lu.info() != Eigen::Success || !x.allFinite()) {
-    ctx.log().info("param: relaxation rejected (the solve failed or is not finite)");
+  Eigen::VectorXd x;
+  try {
+    x = solve_lu(a, rhs, "param: the relaxation system");
+  } catch (const NumericalFailure& e) {
+    ctx.log().warn("{}; keeping Step 0", e.what());
     return false;
   }
   cand = p;

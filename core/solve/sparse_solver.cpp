@@ -7,6 +7,9 @@
 #include <Eigen/SparseCholesky>
 #ifdef WAVEQUAD_HAVE_CHOLMOD
 #include <Eigen/CholmodSupport>
+#include <Eigen/UmfPackSupport>
+#else
+#include <Eigen/SparseLU>
 #endif
 
 #include "core/common/errors.h"
@@ -175,6 +178,22 @@ const char* SparseSolver::active_backend() const {
     case SparseBackend::EigenLdlt: return "eigen-ldlt";
     default: return "";
   }
+}
+
+Eigen::MatrixXd solve_lu(const SparseMatrix& a, const Eigen::MatrixXd& b, const std::string& what) {
+#ifdef WAVEQUAD_HAVE_CHOLMOD
+  Eigen::UmfPackLU<SparseMatrix> lu;
+  // AMD, never METIS: as with CHOLMOD, a METIS ordering would make the
+  // result depend on the process (see order_with_amd_only).
+  lu.umfpackControl()(UMFPACK_ORDERING) = UMFPACK_ORDERING_AMD;
+#else
+  Eigen::SparseLU<SparseMatrix> lu;
+#endif
+  lu.compute(a);
+  if (lu.info() != Eigen::Success) throw NumericalFailure(what + ": the matrix could not be factorized (singular)");
+  Eigen::MatrixXd x = lu.solve(b);
+  if (lu.info() != Eigen::Success || !x.allFinite()) throw NumericalFailure(what + ": the solve failed or is not finite");
+  return x;
 }
 
 Eigen::VectorXd solve_spd(const SparseMatrix& a, const Eigen::VectorXd& b, const std::string& what) {

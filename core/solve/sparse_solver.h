@@ -60,6 +60,11 @@ class SparseSolver {
   std::unique_ptr<Impl> impl_;
 };
 
+// Solves the square, not necessarily symmetric A X = B (one column per right
+// side) by sparse LU: UMFPACK with SuiteSparse, else Eigen's SparseLU.
+// Throws NumericalFailure naming `what` if A is singular or X not finite.
+Eigen::MatrixXd solve_lu(const SparseMatrix& a, const Eigen::MatrixXd& b, const std::string& what = "system");
+
 // Convenience: factorize and solve once.
 Eigen::VectorXd solve_spd(const SparseMatrix& a, const Eigen::VectorXd& b,
                           const std::string& what = "system");
