@@ -16,7 +16,7 @@ function(wavequad_stage name)
 endfunction()
 
 wavequad_stage(common DEPS wavequad_proto spdlog::spdlog Eigen3::Eigen Threads::Threads)
-wavequad_stage(solve DEPS wavequad_common wavequad_cholmod)
+wavequad_stage(solve DEPS wavequad_common wavequad_suitesparse)
 wavequad_stage(mesh DEPS wavequad_common OpenMeshCore draco::draco)
 wavequad_stage(field DEPS wavequad_mesh wavequad_solve)
 wavequad_stage(wave DEPS wavequad_field wavequad_solve)

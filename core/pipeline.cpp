@@ -198,6 +198,7 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
             << " vertices (" << popt.repair_max_growth << " times the first round's)";
         throw NumericalFailure(msg.str());
       }
+      failed_round_surface = Surface{};  // the artifacts belong to this round's surface now
       if (round == 0) first_round_vertices = surface.mesh.n_vertices();
       t.figure("vertices", surface.mesh.n_vertices());
       t.figure("feature_edges", art.fields.features.feature_edge_count());

@@ -5,7 +5,7 @@
 #include <mutex>
 
 #include <Eigen/SparseCholesky>
-#ifdef WAVEQUAD_HAVE_CHOLMOD
+#ifdef WAVEQUAD_HAVE_SUITESPARSE
 #include <Eigen/CholmodSupport>
 #include <Eigen/UmfPackSupport>
 #else
@@ -68,7 +68,7 @@ void order_with_amd_only(Cholmod& solver) {
 struct SparseSolver::Impl {
   SparseSolverOptions options;
   SparseBackend active = SparseBackend::Auto;  // Auto = not analysed yet
-#ifdef WAVEQUAD_HAVE_CHOLMOD
+#ifdef WAVEQUAD_HAVE_SUITESPARSE
   std::unique_ptr<Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower>> supernodal;
   std::unique_ptr<Eigen::CholmodSimplicialLDLT<SparseMatrix, Eigen::Lower>> simplicial;
 #endif
@@ -76,7 +76,7 @@ struct SparseSolver::Impl {
 
   template <class F>
   decltype(auto) visit(F&& f) const {
-#ifdef WAVEQUAD_HAVE_CHOLMOD
+#ifdef WAVEQUAD_HAVE_SUITESPARSE
     if (supernodal) return f(*supernodal);
     if (simplicial) return f(*simplicial);
 #endif
@@ -103,16 +103,16 @@ void SparseSolver::analyze(const SparseMatrix& a) {
         m.options.supernodal_min_size > 0 ? m.options.supernodal_min_size : kSupernodalMinSize;
     want = a.rows() >= threshold ? SparseBackend::CholmodSupernodal : SparseBackend::CholmodSimplicial;
   }
-#ifndef WAVEQUAD_HAVE_CHOLMOD
+#ifndef WAVEQUAD_HAVE_SUITESPARSE
   want = SparseBackend::EigenLdlt;
 #endif
-#ifdef WAVEQUAD_HAVE_CHOLMOD
+#ifdef WAVEQUAD_HAVE_SUITESPARSE
   m.supernodal.reset();
   m.simplicial.reset();
 #endif
   m.ldlt.reset();
   switch (want) {
-#ifdef WAVEQUAD_HAVE_CHOLMOD
+#ifdef WAVEQUAD_HAVE_SUITESPARSE
     case SparseBackend::CholmodSupernodal:
       m.supernodal = std::make_unique<Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower>>();
       order_with_amd_only(*m.supernodal);
@@ -164,7 +164,7 @@ Eigen::MatrixXd SparseSolver::solve(const Eigen::MatrixXd& b) const {
 }
 
 const char* SparseSolver::backend() {
-#ifdef WAVEQUAD_HAVE_CHOLMOD
+#ifdef WAVEQUAD_HAVE_SUITESPARSE
   return "cholmod";
 #else
   return "eigen-ldlt";
@@ -181,7 +181,7 @@ const char* SparseSolver::active_backend() const {
 }
 
 Eigen::MatrixXd solve_lu(const SparseMatrix& a, const Eigen::MatrixXd& b, const std::string& what) {
-#ifdef WAVEQUAD_HAVE_CHOLMOD
+#ifdef WAVEQUAD_HAVE_SUITESPARSE
   Eigen::UmfPackLU<SparseMatrix> lu;
   // AMD, never METIS: as with CHOLMOD, a METIS ordering would make the
   // result depend on the process (see order_with_amd_only).
