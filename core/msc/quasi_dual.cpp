@@ -9,12 +9,14 @@
 // 4. MS cells: face corners labelled (min reached from the vertex, max
 //    reached from the face), flooded without crossing separatrices.
 // 5. One min-max diagonal per cell, by Dijkstra inside the cell, vertex
-//    disjoint from the others; a cell along a cut between consecutive
-//    feature extrema uses the cut itself.
+//    disjoint from the others (rip-up and reroute where earlier ones wall a
+//    cell in); a cell along a cut between consecutive feature extrema uses
+//    the cut itself.
 // 6. Charts: the face components between diagonals and cuts, each checked
 //    (disk, one boundary loop, 4 distinct corners, 4 whole sides).
 #include <algorithm>
 #include <cmath>
+#include <deque>
 #include <limits>
 #include <map>
 #include <numeric>
@@ -330,8 +332,11 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
   if (!feat.edge_is_feature.empty() && feat.edge_is_feature.size() != mesh.n_edges())
     throw InvalidInput("msc: the feature flags cover " + std::to_string(feat.edge_is_feature.size()) +
                        " edges of " + std::to_string(mesh.n_edges()));
-  if (!(options.persistence >= 0) || !(options.outside_cell_penalty >= 1) || !(options.feature_extremum_lift > 0))
-    throw InvalidInput("msc: options need persistence >= 0, outside_cell_penalty >= 1, feature_extremum_lift > 0");
+  if (!(options.persistence >= 0) || !(options.outside_cell_penalty >= 1) || !(options.feature_extremum_lift > 0) ||
+      !(options.rip_up_penalty >= 1) || options.max_rip_ups_per_cell < 0)
+    throw InvalidInput(
+        "msc: options need persistence >= 0, outside_cell_penalty >= 1, feature_extremum_lift > 0, "
+        "rip_up_penalty >= 1, max_rip_ups_per_cell >= 0");
   std::vector<double> F(nv);
   for (int v = 0; v < nv; ++v) {
     F[v] = wave.f[v][0];
@@ -606,49 +611,53 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
     int& vc = vertex_cell[corner_vertex(c)];
     vc = vc == -2 ? corner_cell[c] : (vc == corner_cell[c] ? vc : -1);
   }
-  std::vector<uint8_t> vertex_used(ns, 0);
+  std::vector<int> diag_of_vertex(ns, -1);  // inner vertices of diagonals
   std::vector<int> diag_of_edge(ne, -1);
-  std::vector<std::vector<int>> diagonals;  // cut-vertex paths, min -> max
+  std::vector<std::vector<int>> diagonals;  // cut-vertex paths, min -> max; empty once ripped up
+  std::vector<std::vector<int>> diagonal_edges;
+  std::vector<int> cell_of_diagonal;  // -1 for the split diagonals
   // No diagonal walks a cut or another diagonal's edge, nor passes through a
   // vertex on another diagonal, a node or a cut on its way to `target`.
+  auto on_other_diagonal = [&](int e, int w, int target) {
+    return diag_of_edge[e] >= 0 || (w != target && diag_of_vertex[w] >= 0);
+  };
+  auto closed_to_all = [&](int e, int w, int target) {
+    return s.edge_on_boundary(e) || (w != target && (is_node[w] || s.on_boundary[w]));
+  };
   auto closed = [&](int e, int w, int target) {
-    return s.edge_on_boundary(e) || diag_of_edge[e] >= 0 ||
-           (w != target && (vertex_used[w] || is_node[w] || s.on_boundary[w]));
+    return closed_to_all(e, w, target) || on_other_diagonal(e, w, target);
   };
   // Takes a found path (vertices min -> max) as the next diagonal: its edges
   // and inner vertices are closed to the others. Returns its id.
-  auto add_diagonal = [&](CutPath& path) {
+  auto add_diagonal = [&](CutPath& path, int cell) {
     const int id = static_cast<int>(diagonals.size());
     for (int e : path.edges) diag_of_edge[e] = id;
-    for (size_t i = 1; i + 1 < path.vertices.size(); ++i) vertex_used[path.vertices[i]] = 1;
+    for (size_t i = 1; i + 1 < path.vertices.size(); ++i) diag_of_vertex[path.vertices[i]] = id;
     diagonals.push_back(std::move(path.vertices));
+    diagonal_edges.push_back(std::move(path.edges));
+    cell_of_diagonal.push_back(cell);
     return id;
   };
+  auto rip_up = [&](int id) {
+    for (int e : diagonal_edges[id]) diag_of_edge[e] = -1;
+    for (size_t i = 1; i + 1 < diagonals[id].size(); ++i) diag_of_vertex[diagonals[id][i]] = -1;
+    diagonals[id].clear();
+    diagonal_edges[id].clear();
+    cells[cell_of_diagonal[id]].diagonal = -1;
+  };
   PathSearch search(s);
-  std::vector<int> cell_order;
-  for (int c = 0; c < static_cast<int>(cells.size()); ++c)
-    if (cells[c].boundary_segment < 0) cell_order.push_back(c);
-  std::stable_sort(cell_order.begin(), cell_order.end(), [&](int a, int b) {
-    const bool pa = cells[a].touches_min && cells[a].touches_max;
-    const bool pb = cells[b].touches_min && cells[b].touches_max;
-    return pa > pb;
-  });
-  for (size_t oi = 0; oi < cell_order.size(); ++oi) {
-    if ((oi & 0xff) == 0) {
-      ctx.check_cancelled();
-      ctx.progress(0.55 + 0.3 * static_cast<double>(oi) / static_cast<double>(cell_order.size()), "diagonals");
-    }
-    const int c = cell_order[oi];
-    Cell& cell = cells[c];
+  // Pass 0 stays in the ascending manifold of the minimum (the vertices
+  // whose descending paths end there), so the diagonals leave each minimum
+  // in the cyclic order of its cells, and in the descending manifold of the
+  // maximum (the edges of faces whose ascending paths end there): the
+  // maximum vertex descends to one minimum only, and the sectors of the
+  // others pinch a few edges before they reach it (their separatrices merge
+  // entering the maximum triangle). Pass 1, the fallback, may leave both at
+  // a high cost. With `through_others`, the path may also cross other
+  // diagonals, at rip_up_penalty times the cost, to find the ones in its way.
+  auto route_cell = [&](int c, bool through_others) {
+    const Cell& cell = cells[c];
     const int src = cell.min_vertex, dst = cell.max_vertex;
-    // Pass 0 stays in the ascending manifold of the minimum (the vertices
-    // whose descending paths end there), so the diagonals leave each
-    // minimum in the cyclic order of its cells, and in the descending
-    // manifold of the maximum (the edges of faces whose ascending paths end
-    // there): the maximum vertex descends to one minimum only, and the
-    // sectors of the others pinch a few edges before they reach it (their
-    // separatrices merge entering the maximum triangle). Pass 1, the
-    // fallback, may leave both at a high cost.
     CutPath path;
     for (int pass = 0; pass < 2 && path.vertices.empty(); ++pass) {
       // The fallback may roam outside the cell; bound its work so a hopeless
@@ -656,7 +665,9 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
       const size_t budget = pass == 0 ? std::numeric_limits<size_t>::max()
                                       : static_cast<size_t>(options.fallback_search_factor * cell.corners) + 64;
       path = search.run(src, dst, [&](int e, int v, int w) {
-        if (closed(e, w, dst)) return -1.0;
+        if (closed_to_all(e, w, dst)) return -1.0;
+        const bool crossing = on_other_diagonal(e, w, dst);
+        if (crossing && !through_others) return -1.0;
         const bool in_manifold = w == dst || dmin[w] == src || edge_ascends_to(e, cell.max_face);
         if (pass == 0 && !in_manifold) return -1.0;
         double factor;
@@ -666,16 +677,70 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
         } else {
           factor = in_manifold ? options.outside_cell_factor : options.outside_cell_penalty;
         }
+        if (crossing) factor *= options.rip_up_penalty;
         return edge_length[e] * factor;
       }, budget);
     }
-    if (!path.vertices.empty()) {
-      cell.diagonal = add_diagonal(path);
-    } else {
-      ++out.failed_diagonals;
+    return path;
+  };
+  std::vector<int> cell_order;
+  for (int c = 0; c < static_cast<int>(cells.size()); ++c)
+    if (cells[c].boundary_segment < 0) cell_order.push_back(c);
+  std::stable_sort(cell_order.begin(), cell_order.end(), [&](int a, int b) {
+    const bool pa = cells[a].touches_min && cells[a].touches_max;
+    const bool pb = cells[b].touches_min && cells[b].touches_max;
+    return pa > pb;
+  });
+  // Greedy routing with rip-up and reroute: a cell whose diagonal is walled
+  // in by earlier ones takes its path through them, and the ones in its way
+  // are routed again after it. Each cell is ripped up at most
+  // max_rip_ups_per_cell times, so the loop ends.
+  {
+    std::deque<int> queue(cell_order.begin(), cell_order.end());
+    std::vector<int> times_ripped(cells.size(), 0);
+    size_t done = 0;
+    while (!queue.empty()) {
+      if ((++done & 0xff) == 0) {
+        ctx.check_cancelled();
+        ctx.progress(0.55 + 0.3 * std::min(1.0, static_cast<double>(done) / static_cast<double>(cell_order.size())),
+                     "diagonals");
+      }
+      const int c = queue.front();
+      queue.pop_front();
+      CutPath path = route_cell(c, false);
+      if (path.vertices.empty() && options.max_rip_ups_per_cell > 0) {
+        CutPath through = route_cell(c, true);
+        std::vector<int> blockers;
+        for (int e : through.edges)
+          if (diag_of_edge[e] >= 0) blockers.push_back(diag_of_edge[e]);
+        for (size_t k = 1; k + 1 < through.vertices.size(); ++k)
+          if (diag_of_vertex[through.vertices[k]] >= 0) blockers.push_back(diag_of_vertex[through.vertices[k]]);
+        std::sort(blockers.begin(), blockers.end());
+        blockers.erase(std::unique(blockers.begin(), blockers.end()), blockers.end());
+        const bool allowed = !through.vertices.empty() && std::all_of(blockers.begin(), blockers.end(), [&](int d) {
+          return times_ripped[cell_of_diagonal[d]] < options.max_rip_ups_per_cell;
+        });
+        if (allowed) {
+          for (int d : blockers) {
+            const int other = cell_of_diagonal[d];
+            rip_up(d);
+            ++times_ripped[other];
+            ++out.ripped_up_diagonals;
+            queue.push_front(other);
+          }
+          path = std::move(through);
+        }
+      }
+      if (!path.vertices.empty()) cells[c].diagonal = add_diagonal(path, c);
     }
+    for (int c : cell_order)
+      if (cells[c].diagonal < 0) ++out.failed_diagonals;
   }
-  if (out.failed_diagonals > 0) ctx.log().warn("msc: {} cells have no routable diagonal", out.failed_diagonals);
+  if (out.failed_diagonals > 0)
+    ctx.log().warn("msc: {} cells have no routable diagonal ({} diagonals routed again around walled-in cells)",
+                   out.failed_diagonals, out.ripped_up_diagonals);
+  else if (out.ripped_up_diagonals > 0)
+    ctx.log().info("msc: {} diagonals routed again around walled-in cells", out.ripped_up_diagonals);
 
   // 6. Charts: the face components between diagonals and cuts.
   ctx.progress(0.85, "charts");
@@ -795,7 +860,7 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
         const int first = s.mesh_vertex[best.vertices.front()];
         if (mesh_kind[first] > 0 || (mesh_kind[first] == 0 && fx.node[first] > 0))
           std::reverse(best.vertices.begin(), best.vertices.end());  // diagonals run min -> max
-        add_diagonal(best);
+        add_diagonal(best, -1);
         ++added;
       }
       out.split_diagonals += added;

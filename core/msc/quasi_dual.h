@@ -38,6 +38,11 @@ struct MscOptions {
   // The fallback search of a diagonal settles at most this many vertices
   // per face corner of its cell.
   double fallback_search_factor = 4.0;
+  // A cell whose diagonal other diagonals wall in crosses them at this
+  // factor times the cost, and they are routed again; each cell is ripped
+  // up at most max_rip_ups_per_cell times (0: plain greedy routing).
+  double rip_up_penalty = 20.0;
+  int max_rip_ups_per_cell = 2;
   // Extrema on a feature are lifted this far above (below) every neighbour
   // so that each side of the feature sees a strict extremum there.
   double feature_extremum_lift = 1e-6;
@@ -133,6 +138,7 @@ struct QuasiDualComplex {
   int suspicious_saddles = 0;     // |F| > sanity_threshold
   int cells = 0;                  // MS cells
   int failed_diagonals = 0;       // cells whose diagonal could not be routed
+  int ripped_up_diagonals = 0;    // diagonals routed again around a walled-in cell
   int split_diagonals = 0;        // diagonals added to split 2m-gons into quads
   std::vector<Separatrix> separatrices;
 };

@@ -80,6 +80,30 @@ TEST_P(RealMesh, EveryChartValidOrReported) {
   EXPECT_GT(double(covered), 0.5 * double(r.surface.mesh.n_faces()));
 }
 
+// Greedy routing walls some cells in on eight.off at 2000 quads; rip-up and
+// reroute gives them a diagonal, and the complex stays consistent (vertex-
+// disjoint diagonals, every chart a valid quad or reported).
+TEST(RealMeshRouting, RipUpRoutesWalledInCellsOnEight) {
+  RealRun r = run_mesh("eight.off", 2000);
+  MscOptions greedy;
+  greedy.max_rip_ups_per_cell = 0;
+  const QuasiDualComplex g = build_quasi_dual(r.surface, r.fields, r.wave, greedy, quiet_context());
+  const QuasiDualComplex& q = r.complex;
+  std::printf("eight: greedy %d failed diagonals, %zu invalid; rip-up %d failed (%d routed again), %zu invalid\n",
+              g.failed_diagonals, g.invalid_regions.size(), q.failed_diagonals, q.ripped_up_diagonals,
+              q.invalid_regions.size());
+  EXPECT_EQ(g.ripped_up_diagonals, 0);
+  EXPECT_GT(q.ripped_up_diagonals, 0);
+  EXPECT_LT(q.failed_diagonals, g.failed_diagonals);
+  EXPECT_LE(q.invalid_regions.size(), g.invalid_regions.size());
+  expect_consistent(r.surface.mesh, q);
+  std::vector<int> inner_uses(r.surface.mesh.n_vertices(), 0);
+  for (const QuasiDualEdge& e : q.edges)
+    if (!e.on_feature)
+      for (size_t k = 1; k + 1 < e.vertices.size(); ++k) ++inner_uses[e.vertices[k]];
+  EXPECT_LE(*std::max_element(inner_uses.begin(), inner_uses.end()), 1);
+}
+
 // fandisk and eight run in bench_msc: their fields and wave stages are too
 // slow for this label today.
 INSTANTIATE_TEST_SUITE_P(Shared, RealMesh, testing::Values("torus.obj"),
