@@ -58,6 +58,8 @@ void check_options(const FieldOptions& o) {
   if (o.w_size < 0 || o.w_smooth < 0 || o.w_aniso < 0)
     throw InvalidInput("field weights w_size, w_smooth, w_aniso must be non-negative");
   if (o.curvature_rings < 1) throw InvalidInput("field option curvature_rings must be at least 1");
+  if (!(o.refine_again_split_fraction >= 0 && o.refine_again_split_fraction <= 1))
+    throw InvalidInput("field option refine_again_split_fraction must be in [0, 1]");
 }
 
 }  // namespace
@@ -82,6 +84,7 @@ FieldResult compute_fields(Surface& surface, const wavequad::v1::Constraints& co
   std::vector<Eigen::Matrix3d> tensors = curvature_tensors(m, opt, r.features.edge_is_feature);
   const double stiffness = cross_field_stiffness(m);
   const int max_rounds = opt.refine ? std::max(0, opt.max_refinement_rounds) : 0;
+  double last_split_fraction = -1;  // of the edges, in the last refinement round
   for (int round = 0;; ++round) {
     const double base = static_cast<double>(round) / (max_rounds + 1);
     const double span = 1.0 / (max_rounds + 1);
@@ -119,12 +122,18 @@ FieldResult compute_fields(Surface& surface, const wavequad::v1::Constraints& co
                       round, opt.target_mu, opt.target_eta, sorted.front(), sorted[sorted.size() / 2],
                       sorted.back(), too_long, sorted.size());
     }
-    if (too_long == 0) break;
+    // ALGORITHM.md §1.4: the fields are solved again only after a round that
+    // split more than refine_again_split_fraction of the edges. They have
+    // just been solved on this mesh, so the round's few remaining long edges
+    // stay (fandisk at 2000 quads: 673 of 133380 edges, none past 1.1x).
+    if (too_long == 0 || (last_split_fraction >= 0 && last_split_fraction <= opt.refine_again_split_fraction))
+      break;
     ctx.progress(base + 0.9 * span, "refinement");
     RefineOptions ro;
     ro.max_vertices = opt.max_refined_vertices;
     auto tags = rc.vertex_tags();
     RefineResult rr = refine_to_lengths(surface, max_len, r.features.edge_is_feature, tags, ro, ctx);
+    last_split_fraction = static_cast<double>(rr.split_edges) / static_cast<double>(max_len.size());
     carry_tensors(tensors, rr.split_ends);
     ++r.refinement_rounds;
     ctx.log().debug("fields: refinement round {} split {} edges, flipped {} ({} vertices)",

@@ -59,6 +59,11 @@ struct FieldOptions {
   double samples_per_chart_side = 8;  // k_s of the refinement bound
   uint64_t max_refined_vertices = kDefaultMaxRefinedVertices;
   int max_refinement_rounds = 4;
+  // After a refinement round that split at most this fraction of the edges,
+  // the fields are solved once more on the refined mesh and the refinement
+  // stops (ALGORITHM.md §1.4: "re-run stages 3-4 only if more than 10% of
+  // the edges were split"). 0 refines until no edge is too long.
+  double refine_again_split_fraction = 0.1;
   bool refine = true;
   // Chart sizes (unit frame) the size fields aim at when no constraint says
   // otherwise: mu along X, eta along Y. Set by the pipeline from the targets

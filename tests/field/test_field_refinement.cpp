@@ -173,5 +173,41 @@ TEST(FieldRefinement, FandiskSingularitiesDoNotMultiplyUnderRefinement) {
   for (size_t n : counts) EXPECT_LE(n, 34u);
 }
 
+// ALGORITHM.md §1.4: after a round that split at most 10 % of the edges the
+// fields are solved once more and the refinement stops. On fandisk (charts of
+// 0.09, as at 2000 quads) that saves the rounds that split a few hundred
+// edges each (the last of them still leaves a few hundred too long), and
+// leaves almost every edge within its bound.
+TEST(FieldRefinement, FewSplitsEndTheRefinement) {
+  const Surface input = prepare_surface(read_mesh(std::string(WAVEQUAD_SHARED_MESHES) + "/fandisk.off"));
+  FieldOptions opt;
+  opt.target_mu = opt.target_eta = 0.09;
+  auto too_long = [&](const Surface& s, const FieldResult& f, double factor) {
+    size_t n = 0;
+    for (auto e : s.mesh.edges())
+      n += s.mesh.calc_edge_length(e) >
+           factor * std::min(f.sizes.mu(e.idx()), f.sizes.eta(e.idx())) / opt.samples_per_chart_side;
+    return n;
+  };
+  Surface stopped = input;
+  const FieldResult a = fields_of(stopped, opt, true);
+  FieldOptions exhaustive_opt = opt;
+  exhaustive_opt.refine_again_split_fraction = 0;
+  Surface exhaustive = input;
+  const FieldResult b = fields_of(exhaustive, exhaustive_opt, true);
+  std::printf("fandisk: %d rounds, %zu vertices, %zu edges too long; exhaustive %d rounds, %zu vertices, %zu\n",
+              a.refinement_rounds, stopped.mesh.n_vertices(), too_long(stopped, a, 1.0), b.refinement_rounds,
+              exhaustive.mesh.n_vertices(), too_long(exhaustive, b, 1.0));
+  EXPECT_LT(a.refinement_rounds, b.refinement_rounds);
+  EXPECT_LE(double(too_long(stopped, a, 1.0)), 0.01 * double(stopped.mesh.n_edges()));
+  EXPECT_EQ(too_long(stopped, a, 1.5), 0u);
+  EXPECT_GT(double(stopped.mesh.n_vertices()), 0.95 * double(exhaustive.mesh.n_vertices()));
+
+  FieldOptions bad = opt;
+  bad.refine_again_split_fraction = 1.5;
+  Surface s = input;
+  EXPECT_THROW(fields_of(s, bad, true), InvalidInput);
+}
+
 }  // namespace
 }  // namespace wq
