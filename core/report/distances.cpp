@@ -53,9 +53,10 @@ namespace {
 struct OneSided {
   uint64_t samples = 0;
   double max = 0, sum = 0, sum2 = 0;
-  void add(double d) {
+  Eigen::Vector3d max_at = Eigen::Vector3d::Zero();
+  void add(double d, const Eigen::Vector3d& at) {
+    if (samples == 0 || d > max) max = d, max_at = at;
     ++samples;
-    max = std::max(max, d);
     sum += d;
     sum2 += d * d;
   }
@@ -76,7 +77,7 @@ OneSided sampled_distance(const std::vector<TriangleTree::Primitive>& from, cons
       level = std::max(level, static_cast<int>(std::ceil(longest / spacing)));
     }
     level = std::min(level, options.max_sample_level);
-    for (const auto& p : sample_triangle(t[0], t[1], t[2], level)) d.add(to.closest(p).distance);
+    for (const auto& p : sample_triangle(t[0], t[1], t[2], level)) d.add(to.closest(p).distance, p);
   }
   return d;
 }
@@ -103,6 +104,13 @@ wavequad::v1::DistanceReport measure_distances(const QuadMesh& quads, const TriM
   r.set_quads_to_input_rms(q2i.rms());
   r.set_input_to_quads_rms(i2q.rms());
   r.set_bbox_diagonal(diagonal);
+  auto set_point = [](wavequad::v1::Point3* out, const Eigen::Vector3d& p) {
+    out->set_x(p.x());
+    out->set_y(p.y());
+    out->set_z(p.z());
+  };
+  if (q2i.samples > 0) set_point(r.mutable_quads_to_input_max_at(), q2i.max_at);
+  if (i2q.samples > 0) set_point(r.mutable_input_to_quads_max_at(), i2q.max_at);
   if (diagonal > 0) {
     r.set_quads_to_input_max_relative(q2i.max / diagonal);
     r.set_input_to_quads_max_relative(i2q.max / diagonal);

@@ -176,8 +176,13 @@ std::string report_html(const v1::Report& r, const std::vector<HtmlPicture>& pic
     const auto& d = r.distances();
     Table t("Distance to the input");
     t.row("Hausdorff", num(d.hausdorff()) + " (" + num(100 * d.hausdorff_relative()) + " % of diagonal)");
-    t.row("quads -> input max / mean", num(d.quads_to_input_max()) + " / " + num(d.quads_to_input_mean()));
-    t.row("input -> quads max / mean", num(d.input_to_quads_max()) + " / " + num(d.input_to_quads_mean()));
+    auto at = [&](const wavequad::v1::Point3& p) {
+      return " at (" + num(p.x()) + ", " + num(p.y()) + ", " + num(p.z()) + ")";
+    };
+    t.row("quads -> input max / mean",
+          num(d.quads_to_input_max()) + " / " + num(d.quads_to_input_mean()) + "; max" + at(d.quads_to_input_max_at()));
+    t.row("input -> quads max / mean",
+          num(d.input_to_quads_max()) + " / " + num(d.input_to_quads_mean()) + "; max" + at(d.input_to_quads_max_at()));
     t.row("bounding-box diagonal", d.bbox_diagonal());
     const auto& f = r.feature_alignment();
     t.row("feature edges", std::to_string(f.feature_edges()));

@@ -80,6 +80,17 @@ TEST(Distances, OffsetCopyIsTheOffset) {
   // sphere touches the face centres.
   EXPECT_GT(s.input_to_quads_max(), 0.0);
   EXPECT_LT(s.input_to_quads_max(), s.quads_to_input_max());
+  // The farthest cube sample is a corner (|x| = |y| = |z| = 1/2).
+  const auto& at = s.quads_to_input_max_at();
+  EXPECT_NEAR(std::abs(at.x()), 0.5, 1e-12);
+  EXPECT_NEAR(std::abs(at.y()), 0.5, 1e-12);
+  EXPECT_NEAR(std::abs(at.z()), 0.5, 1e-12);
+  // The farthest sphere sample lies on the sphere, that far from the cube.
+  const Eigen::Vector3d p(s.input_to_quads_max_at().x(), s.input_to_quads_max_at().y(), s.input_to_quads_max_at().z());
+  EXPECT_LT(p.norm(), 0.5 + 1e-9);
+  EXPECT_GT(p.norm(), 0.45);
+  const TriangleTree cube_tree(quad_triangles(cube));
+  EXPECT_NEAR(cube_tree.closest(p).distance, s.input_to_quads_max(), 1e-12);
 }
 
 TEST(FeatureAlignment, EdgesOnTheGridLinesAndOffThem) {
