@@ -235,7 +235,7 @@ int run_remesh(int argc, char** argv) {
     }
   }
   if (!args.has("quiet")) print_stage_table(std::cerr, result.report, art);
-  warn_about_inverted_quads(result.report, out_path);
+  warn_about_quality(result.report, out_path);
   return kOk;
 }
 

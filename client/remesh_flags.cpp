@@ -97,11 +97,21 @@ RemeshRequestSpec remesh_spec_from_flags(const Args& args) {
   return spec;
 }
 
-void warn_about_inverted_quads(const wavequad::v1::Report& report, const std::string& out_path) {
+void warn_about_quality(const wavequad::v1::Report& report, const std::string& out_path) {
   const auto& q = report.quads();
-  if (q.inverted_quads() == 0) return;
-  std::cerr << "wavequad: warning: " << q.inverted_quads() << " of " << q.quads() << " quads in '" << out_path
-            << "' are inverted (a corner's scaled Jacobian <= 0, the lowest " << q.scaled_jacobian().min() << ")\n";
+  if (q.inverted_quads() > 0)
+    std::cerr << "wavequad: warning: " << q.inverted_quads() << " of " << q.quads() << " quads in '" << out_path
+              << "' are inverted (a corner's scaled Jacobian <= 0, the lowest " << q.scaled_jacobian().min()
+              << ")\n";
+  const auto& d = report.distances();
+  if (d.hausdorff_relative() > kFarFromInputRelative) {
+    const bool input_side = d.input_to_quads_max() >= d.quads_to_input_max();
+    const auto& at = input_side ? d.input_to_quads_max_at() : d.quads_to_input_max_at();
+    std::cerr << "wavequad: warning: the quads in '" << out_path << "' are up to " << 100 * d.hausdorff_relative()
+              << " % of the bounding-box diagonal from the input (more than " << 100 * kFarFromInputRelative
+              << " %), at (" << at.x() << ", " << at.y() << ", " << at.z() << ") on the "
+              << (input_side ? "input" : "quads") << "\n";
+  }
 }
 
 }  // namespace wq::cli

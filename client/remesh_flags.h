@@ -27,9 +27,12 @@ void add_remesh_flags(Args& args);
 // bad constraints file.
 RemeshRequestSpec remesh_spec_from_flags(const Args& args);
 
-// A result with inverted quads is written, but never silently: prints how
-// many quads of out_path are inverted, if any, to stderr.
-void warn_about_inverted_quads(const wavequad::v1::Report& report, const std::string& out_path);
+// A result with inverted quads, or farther from the input than the product
+// promises (1 % of the bounding-box diagonal, both ways), is written, but
+// never silently: prints to stderr how many quads of out_path are inverted,
+// and how far and where the quads leave the input.
+constexpr double kFarFromInputRelative = 0.01;
+void warn_about_quality(const wavequad::v1::Report& report, const std::string& out_path);
 
 // Parses a Constraints message from protobuf JSON; `where` names the source.
 wavequad::v1::Constraints constraints_from_json(const std::string& json, const std::string& where);

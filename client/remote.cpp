@@ -206,7 +206,7 @@ v1::JobEvent follow_job(const Remote& remote, const std::string& name, bool incl
 void write_result(const v1::RemeshResult& result, const std::string& out_path, const std::string& report_path) {
   if (!out_path.empty()) {
     write_mesh(out_path, decode_draco(result.mesh_draco()));
-    warn_about_inverted_quads(result.report(), out_path);
+    warn_about_quality(result.report(), out_path);
   }
   if (!report_path.empty()) {
     std::string json;

@@ -108,9 +108,33 @@ TEST(CliRemeshReport, InvertedQuadsInTheWrittenMeshAreReported) {
                            std::to_string(rep.quads().quads()) + " quads in '" + obj + "' are inverted";
   EXPECT_EQ(has(r.err, line), inverted > 0) << r.err;
   EXPECT_EQ(has(r.err, "inverted"), inverted > 0) << r.err;
+  // Within 1 % of the diagonal (0.72 % today): no distance warning.
+  EXPECT_EQ(has(r.err, "of the bounding-box diagonal from the input"), rep.distances().hausdorff_relative() > 0.01)
+      << r.err;
   const auto& figures = rep.stages(rep.stages_size() - 1).figures();
   ASSERT_TRUE(figures.count("inverted_quads"));
   EXPECT_EQ(figures.at("inverted_quads"), double(inverted));
+}
+
+// 100 quads cannot follow the torus's tube: the mesh is written, and stderr
+// says how far from the input it is and where, as the report does.
+TEST(CliRemeshReport, AMeshFarFromTheInputIsReported) {
+  const std::string obj = tmp("torus100.obj"), json = tmp("torus100.json");
+  CliRun r = run("remesh " + std::string(WAVEQUAD_SHARED_MESHES) + "/torus.obj -o " + obj +
+                     " --quads 100 --quiet --report " + json,
+                 tmp("torus100.err"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  wavequad::v1::Report rep;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(slurp(json), &rep).ok());
+  const auto& d = rep.distances();
+  ASSERT_GT(d.hausdorff_relative(), 0.01);
+  EXPECT_TRUE(has(r.err, "wavequad: warning: the quads in '" + obj + "' are up to ")) << r.err;
+  EXPECT_TRUE(has(r.err, "of the bounding-box diagonal from the input (more than 1 %)")) << r.err;
+  const bool input_side = d.input_to_quads_max() >= d.quads_to_input_max();
+  const auto& at = input_side ? d.input_to_quads_max_at() : d.quads_to_input_max_at();
+  std::ostringstream where;
+  where << "at (" << at.x() << ", " << at.y() << ", " << at.z() << ") on the " << (input_side ? "input" : "quads");
+  EXPECT_TRUE(has(r.err, where.str())) << r.err << "\nexpected: " << where.str();
 }
 
 // A failed remesh writes no mesh, but --dump still writes what the stages
