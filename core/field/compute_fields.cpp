@@ -125,7 +125,7 @@ FieldResult compute_fields(Surface& surface, const wavequad::v1::Constraints& co
     // ALGORITHM.md §1.4: the fields are solved again only after a round that
     // split more than refine_again_split_fraction of the edges. They have
     // just been solved on this mesh, so the round's few remaining long edges
-    // stay (fandisk at 2000 quads: 673 of 133380 edges, none past 1.1x).
+    // stay (fandisk at 2000 quads: 673 of 133380 edges).
     if (too_long == 0 || (last_split_fraction >= 0 && last_split_fraction <= opt.refine_again_split_fraction))
       break;
     ctx.progress(base + 0.9 * span, "refinement");

@@ -613,8 +613,7 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
   }
   std::vector<int> diag_of_vertex(ns, -1);  // inner vertices of diagonals
   std::vector<int> diag_of_edge(ne, -1);
-  std::vector<std::vector<int>> diagonals;  // cut-vertex paths, min -> max; empty once ripped up
-  std::vector<std::vector<int>> diagonal_edges;
+  std::vector<CutPath> diagonals;  // cut-vertex paths, min -> max; empty once ripped up
   std::vector<int> cell_of_diagonal;  // -1 for the split diagonals
   // No diagonal walks a cut or another diagonal's edge, nor passes through a
   // vertex on another diagonal, a node or a cut on its way to `target`.
@@ -633,16 +632,15 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
     const int id = static_cast<int>(diagonals.size());
     for (int e : path.edges) diag_of_edge[e] = id;
     for (size_t i = 1; i + 1 < path.vertices.size(); ++i) diag_of_vertex[path.vertices[i]] = id;
-    diagonals.push_back(std::move(path.vertices));
-    diagonal_edges.push_back(std::move(path.edges));
+    diagonals.push_back(std::move(path));
     cell_of_diagonal.push_back(cell);
     return id;
   };
   auto rip_up = [&](int id) {
-    for (int e : diagonal_edges[id]) diag_of_edge[e] = -1;
-    for (size_t i = 1; i + 1 < diagonals[id].size(); ++i) diag_of_vertex[diagonals[id][i]] = -1;
-    diagonals[id].clear();
-    diagonal_edges[id].clear();
+    CutPath& path = diagonals[id];
+    for (int e : path.edges) diag_of_edge[e] = -1;
+    for (size_t i = 1; i + 1 < path.vertices.size(); ++i) diag_of_vertex[path.vertices[i]] = -1;
+    path = CutPath{};
     cells[cell_of_diagonal[id]].diagonal = -1;
   };
   PathSearch search(s);
@@ -891,9 +889,9 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
   auto qd_edge_of_diagonal = [&](int d) {
     if (edge_of_diagonal[d] < 0) {
       QuasiDualEdge qe;
-      qe.from = node_id(diagonals[d].front());
-      qe.to = node_id(diagonals[d].back());
-      qe.vertices = mesh_path(diagonals[d]);
+      qe.from = node_id(diagonals[d].vertices.front());
+      qe.to = node_id(diagonals[d].vertices.back());
+      qe.vertices = mesh_path(diagonals[d].vertices);
       edge_of_diagonal[d] = static_cast<int>(out.edges.size());
       out.edges.push_back(std::move(qe));
     }
@@ -953,7 +951,7 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
           const int e = border[p % n].edge;
           if ((diag_of_edge[e] >= 0) != diag || (diag ? diag_of_edge[e] : seg_of_edge[e]) != id) whole = false;
         }
-        const size_t expected = diag ? diagonals[id].size() - 1 : segments[id].edges.size();
+        const size_t expected = diag ? diagonals[id].edges.size() : segments[id].edges.size();
         if (!whole || static_cast<size_t>(p1 - p0) != expected) {
           reason = "side " + std::to_string(k) + " is not one whole quasi-dual edge";
           break;
