@@ -319,6 +319,12 @@ class PathSearch {
 
 }  // namespace
 
+std::string invalid_reason_kind(const std::string& reason) {
+  if (reason.rfind("corner ", 0) == 0) return "a repeated corner";
+  if (reason.rfind("side ", 0) == 0) return "a side that is not one whole quasi-dual edge";
+  return reason.substr(0, reason.find(" at vertex "));
+}
+
 QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fields,
                                   const WaveResult& wave, const MscOptions& options,
                                   StageContext& ctx) {
@@ -979,9 +985,7 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
     // The reasons by kind (without their vertex ids), most frequent first.
     std::map<std::string, int> kinds;
     for (const std::string& r : out.invalid_reasons) {
-      std::string kind = r.substr(0, r.find(" at vertex "));
-      if (kind.rfind("corner ", 0) == 0) kind = "a repeated corner";
-      ++kinds[kind];
+      ++kinds[invalid_reason_kind(r)];
     }
     std::vector<std::pair<int, std::string>> sorted;
     for (const auto& [k, n] : kinds) sorted.push_back({-n, k});

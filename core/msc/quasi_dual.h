@@ -143,6 +143,11 @@ struct QuasiDualComplex {
   std::vector<Separatrix> separatrices;
 };
 
+// What kind of failure an invalid_reasons entry is, without the vertex ids
+// it names: "a repeated corner", "6 corners instead of 4", "not a disk
+// (Euler characteristic 0)", ...
+std::string invalid_reason_kind(const std::string& reason);
+
 QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fields,
                                   const WaveResult& wave, const MscOptions& options,
                                   StageContext& ctx);

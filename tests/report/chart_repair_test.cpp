@@ -9,6 +9,7 @@
 #include "core/field/dump.h"
 #include "core/mesh/io.h"
 #include "core/msc/dump.h"
+#include "core/msc/quasi_dual.h"
 #include "core/pipeline.h"
 #include "core/wave/dump.h"
 
@@ -23,11 +24,12 @@ TEST(ChartRepair, RefinementPastTheGrowthCapFailsNamingTheRegions) {
   popt.repair_max_growth = 1.5;
   StageContext ctx;
   PipelineArtifacts art;
+  std::string what;
   try {
     remesh(input, c, wavequad::v1::RemeshOptions{}, ctx, popt, &art);
     FAIL() << "block.off at 2000 quads gave valid charts: this test needs another failing case";
   } catch (const NumericalFailure& e) {
-    const std::string what = e.what();
+    what = e.what();
     EXPECT_NE(what.find("give no valid quad chart"), std::string::npos) << what;
     EXPECT_NE(what.find("would refine the surface past"), std::string::npos) << what;
     EXPECT_NE(what.find("in input units"), std::string::npos) << what;
@@ -38,7 +40,21 @@ TEST(ChartRepair, RefinementPastTheGrowthCapFailsNamingTheRegions) {
   EXPECT_NO_THROW(dump_fields(dir, art.surface, art.fields));
   EXPECT_NO_THROW(dump_wave(dir, art.surface, art.wave));
   EXPECT_NO_THROW(dump_msc(dir, art.surface, art.complex));
-  EXPECT_FALSE(art.complex.invalid_regions.empty());
+  ASSERT_FALSE(art.complex.invalid_regions.empty());
+  // The message says what is wrong with the first region, without the
+  // refined mesh's vertex ids, which mean nothing to the user.
+  const std::string kind = invalid_reason_kind(art.complex.invalid_reasons.front());
+  EXPECT_NE(what.find(" faces, " + kind + "): "), std::string::npos) << what << "\nexpected kind: " << kind;
+  EXPECT_EQ(kind.find(" at vertex "), std::string::npos) << kind;
+}
+
+TEST(ChartRepair, ReasonKindsDropVertexIds) {
+  EXPECT_EQ(invalid_reason_kind("corner 1234 repeats"), "a repeated corner");
+  EXPECT_EQ(invalid_reason_kind("boundary pinched at vertex 77"), "boundary pinched");
+  EXPECT_EQ(invalid_reason_kind("side 2 is not one whole quasi-dual edge"),
+            "a side that is not one whole quasi-dual edge");
+  EXPECT_EQ(invalid_reason_kind("6 corners instead of 4"), "6 corners instead of 4");
+  EXPECT_EQ(invalid_reason_kind("not a disk (Euler characteristic 0)"), "not a disk (Euler characteristic 0)");
 }
 
 }  // namespace
