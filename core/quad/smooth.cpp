@@ -88,59 +88,78 @@ QuadSmoothStats smooth_quads(QuadSmoothInput& in, const QuadSmoothOptions& optio
       const int v = static_cast<int>(i);
       if (in.fixed[v] || neighbours[v].empty()) continue;
       const int path = path_of[v];
-      Vec3 target = Vec3::Zero();
+      Vec3 mean = Vec3::Zero();
       if (path >= 0) {
-        target = 0.5 * (pts[along[v][0]] + pts[along[v][1]]);
+        mean = 0.5 * (pts[along[v][0]] + pts[along[v][1]]);
       } else {
-        for (int k : neighbours[v]) target += pts[k];
-        target /= static_cast<double>(neighbours[v].size());
+        for (int k : neighbours[v]) mean += pts[k];
+        mean /= static_cast<double>(neighbours[v].size());
       }
-      // The whole step, else a half or a quarter of it: near a feature the
-      // mean can project onto the face across it, and a shorter step stays.
       const Vec3 start = pts[v];
       const int start_face = vface[v];
       const double before = worst_corner(v);
-      bool accepted = false, settled = false;
-      for (double fraction : {1.0, 0.5, 0.25}) {
-        const Vec3 goal = start + fraction * (target - start);
-        Vec3 projected;
-        int face = -1;
-        if (path >= 0) {
-          const auto& poly = in.paths[path].polyline;
-          double best = std::numeric_limits<double>::infinity();
-          for (size_t s = 0; s + 1 < poly.size(); ++s) {
-            const Vec3 q = closest_point_on_segment(goal, poly[s], poly[s + 1]);
-            const double d = (q - goal).squaredNorm();
-            if (d < best) {
-              best = d;
-              projected = q;
-              face = in.paths[path].segment_faces[s];
-            }
-          }
-        } else {
-          const ClosestHit hit = tree.closest(goal, 1.01 * (goal - start).norm() + 1e-12);
-          // A hit on a face turned away (across a feature, or the other side
-          // of a thin wall) is no move on this side of the surface.
-          if (hit.index < 0 || normals[hit.index].dot(normals[start_face]) < 0.5) continue;
-          projected = hit.point;
-          face = hit.index;
+      // A folded corner is rarely unfolded by the mean of the neighbours (a
+      // fan of squeezed quads keeps pulling it back); the mean of the points
+      // that would make each incident quad a parallelogram opens them all.
+      // Such a vertex tries that first and keeps only a move that improves it.
+      const bool folded = before <= 0;
+      std::array<Vec3, 2> targets{mean, mean};
+      int n_targets = 1;
+      if (folded) {
+        Vec3 parallelogram = Vec3::Zero();
+        for (int q : incident[v]) {
+          int k = 0;
+          while (quads[q][k] != v) ++k;
+          parallelogram += pts[quads[q][(k + 1) & 3]] + pts[quads[q][(k + 3) & 3]] - pts[quads[q][(k + 2) & 3]];
         }
-        if (face < 0 || (projected - start).squaredNorm() <= 1e-24) {
-          settled = true;
-          break;
-        }
-        pts[v] = projected;
-        vface[v] = face;
-        if (worst_corner(v) >= std::min(before, options.min_scaled_jacobian)) {
-          accepted = true;
-          break;
-        }
-        pts[v] = start;
-        vface[v] = start_face;
+        targets = {parallelogram / static_cast<double>(incident[v].size()), mean};
+        n_targets = 2;
       }
-      if (settled) continue;
+      // The whole step, else a half or a quarter of it: near a feature the
+      // mean can project onto the face across it, and a shorter step stays.
+      bool accepted = false, settled = false;
+      for (int ti = 0; ti < n_targets && !accepted; ++ti) {
+        for (double fraction : {1.0, 0.5, 0.25}) {
+          const Vec3 goal = start + fraction * (targets[ti] - start);
+          Vec3 projected;
+          int face = -1;
+          if (path >= 0) {
+            const auto& poly = in.paths[path].polyline;
+            double best = std::numeric_limits<double>::infinity();
+            for (size_t s = 0; s + 1 < poly.size(); ++s) {
+              const Vec3 q = closest_point_on_segment(goal, poly[s], poly[s + 1]);
+              const double d = (q - goal).squaredNorm();
+              if (d < best) {
+                best = d;
+                projected = q;
+                face = in.paths[path].segment_faces[s];
+              }
+            }
+          } else {
+            const ClosestHit hit = tree.closest(goal, 1.01 * (goal - start).norm() + 1e-12);
+            // A hit on a face turned away (across a feature, or the other side
+            // of a thin wall) is no move on this side of the surface.
+            if (hit.index < 0 || normals[hit.index].dot(normals[start_face]) < 0.5) continue;
+            projected = hit.point;
+            face = hit.index;
+          }
+          if (face < 0 || (projected - start).squaredNorm() <= 1e-24) {
+            settled = true;
+            break;
+          }
+          pts[v] = projected;
+          vface[v] = face;
+          const double after = worst_corner(v);
+          if (folded ? after > before : after >= std::min(before, options.min_scaled_jacobian)) {
+            accepted = true;
+            break;
+          }
+          pts[v] = start;
+          vface[v] = start_face;
+        }
+      }
       if (!accepted) {
-        ++stats.refused;
+        if (!settled) ++stats.refused;
         continue;
       }
       ++moved;

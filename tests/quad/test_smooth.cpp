@@ -142,6 +142,49 @@ TEST(QuadSmooth, FoldedQuadUnfolds) {
   EXPECT_GT(worst_jacobian(), 0.9);
 }
 
+// A star of four quads around one free point whose eight neighbours are
+// fixed so that the mean of its four edge neighbours, (0.31, 0.01), is a
+// folded position (a corner's scaled Jacobian -0.04): the mean smoothing
+// alone leaves it there. The mean of the points that make each quad a
+// parallelogram, (0.48, 0.22), unfolds all four (worst corner 0.38).
+TEST(QuadSmooth, FoldThatTheNeighbourMeanKeepsUnfolds) {
+  TriMesh mesh = make_grid(4, 4);
+  for (auto v : mesh.vertices()) {  // the plane z = 0 over [-2, 2]^2
+    auto p = mesh.point(v);
+    mesh.set_point(v, TriMesh::Point(4 * p[0] - 2, 4 * p[1] - 2, 0));
+  }
+  const Vec3 e[4] = {{1.54, 0.56, 0}, {0.49, 0.3, 0}, {-1.18, -0.71, 0}, {0.39, -0.11, 0}};
+  const Vec3 d[4] = {{1.04, 1.27, 0}, {-0.7, 0.36, 0}, {-1.23, -1.27, 0}, {1.45, -1.16, 0}};
+  std::vector<Vec3> points = {Vec3(0.31, 0.01, 0)};
+  for (int k = 0; k < 4; ++k) points.push_back(e[k]);
+  for (int k = 0; k < 4; ++k) points.push_back(d[k]);
+  std::vector<std::array<int, 4>> quads;
+  for (int k = 0; k < 4; ++k) quads.push_back({0, 1 + k, 5 + k, 1 + (k + 1) % 4});
+  auto worst = [&] {
+    double w = 1;
+    for (const auto& q : quads)
+      for (int k = 0; k < 4; ++k) {
+        const Vec3 a = points[q[(k + 1) & 3]] - points[q[k]], b = points[q[(k + 3) & 3]] - points[q[k]];
+        w = std::min(w, a.cross(b).z() / (a.norm() * b.norm()));
+      }
+    return w;
+  };
+  ASSERT_LT(worst(), 0);
+  std::vector<int> faces(points.size(), 0);
+  QuadSmoothInput in;
+  in.mesh = &mesh;
+  in.points = &points;
+  in.vertex_face = &faces;
+  in.quads = &quads;
+  in.fixed.assign(points.size(), 1);
+  in.fixed[0] = 0;
+  StageContext ctx;
+  const QuadSmoothStats stats = smooth_quads(in, QuadSmoothOptions{}, ctx);
+  EXPECT_GT(stats.moves, 0);
+  EXPECT_GT(worst(), 0.3);
+  EXPECT_NEAR(points[0].z(), 0, 1e-12);
+}
+
 TEST(QuadSmooth, ZeroIterationsMovesNothingAndMismatchedInputIsRefused) {
   GridCase g(4, 4);
   g.points[g.id(2, 2)] += Vec3(0.05, 0, 0);
