@@ -8,7 +8,9 @@
 // vertices on the surface, vertices of feature and boundary sides along
 // their side's path; feature and boundary nodes stay. A move is kept only if
 // it does not turn a corner of its quads below the quality it had or the
-// floor below.
+// floor below. A vertex with a folded corner first tries the mean of the
+// points that would make each of its quads a parallelogram, and keeps only a
+// move that raises its worst corner.
 #include <array>
 #include <cstdint>
 #include <vector>
