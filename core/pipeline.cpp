@@ -123,6 +123,12 @@ QuadSizing choose_sizing(const Surface& surface, const wavequad::v1::Constraints
   return s;
 }
 
+void set_chart_targets(const QuadSizing& sizing, FieldOptions& fields) {
+  fields.subdivision = sizing.subdivision;
+  fields.target_mu = sizing.subdivision * sizing.quad_x;
+  fields.target_eta = sizing.subdivision * sizing.quad_y;
+}
+
 RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& constraints,
                     const wavequad::v1::RemeshOptions& options, StageContext& ctx,
                     const PipelineOptions& popt, PipelineArtifacts* artifacts) {
@@ -155,9 +161,7 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
   if (targets.has_w_smooth()) fopt.w_smooth = targets.w_smooth();
   if (targets.has_w_aniso()) fopt.w_aniso = targets.w_aniso();
   if (options.max_refined_vertices() > 0) fopt.max_refined_vertices = options.max_refined_vertices();
-  fopt.subdivision = s;
-  fopt.target_mu = s * art.sizing.quad_x;
-  fopt.target_eta = s * art.sizing.quad_y;
+  set_chart_targets(art.sizing, fopt);
 
   // 2-4. fields, wave, msc; charts that are not valid disks with 4 sides
   // shrink the size locally and go round again (paper §8).

@@ -53,6 +53,10 @@ struct QuadSizing {
 QuadSizing choose_sizing(const Surface& surface, const wavequad::v1::Constraints& constraints,
                          const wavequad::v1::RemeshOptions& options, const SizingOptions& opt = {});
 
+// The field stage's chart targets for this sizing: charts of s x s quads
+// (ALGORITHM.md, "Sizing"), so mu, eta are s times the quad sizes.
+void set_chart_targets(const QuadSizing& sizing, FieldOptions& fields);
+
 // Every stage's options; the defaults are the paper's.
 struct PipelineOptions {
   RepairOptions repair;

@@ -103,8 +103,8 @@ QuadSmoothStats smooth_quads(QuadSmoothInput& in, const QuadSmoothOptions& optio
       // that would make each incident quad a parallelogram opens them all.
       // Such a vertex tries that first and keeps only a move that improves it.
       const bool folded = before <= 0;
-      std::array<Vec3, 2> targets{mean, mean};
-      int n_targets = 1;
+      std::array<Vec3, 2> targets;
+      int n_targets = 0;
       if (folded) {
         Vec3 parallelogram = Vec3::Zero();
         for (int q : incident[v]) {
@@ -112,9 +112,9 @@ QuadSmoothStats smooth_quads(QuadSmoothInput& in, const QuadSmoothOptions& optio
           while (quads[q][k] != v) ++k;
           parallelogram += pts[quads[q][(k + 1) & 3]] + pts[quads[q][(k + 3) & 3]] - pts[quads[q][(k + 2) & 3]];
         }
-        targets = {parallelogram / static_cast<double>(incident[v].size()), mean};
-        n_targets = 2;
+        targets[n_targets++] = parallelogram / static_cast<double>(incident[v].size());
       }
+      targets[n_targets++] = mean;
       // The whole step, else a half or a quarter of it: near a feature the
       // mean can project onto the face across it, and a shorter step stays.
       bool accepted = false, settled = false;

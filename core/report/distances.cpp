@@ -84,6 +84,12 @@ OneSided sampled_distance(const std::vector<TriangleTree::Primitive>& from, cons
 
 }  // namespace
 
+void set_point(wavequad::v1::Point3* p, const Eigen::Vector3d& x) {
+  p->set_x(x.x());
+  p->set_y(x.y());
+  p->set_z(x.z());
+}
+
 wavequad::v1::DistanceReport measure_distances(const QuadMesh& quads, const TriMesh& input,
                                                const DistanceOptions& options, double diagonal) {
   if (diagonal <= 0) diagonal = bbox_diagonal(input);
@@ -104,11 +110,6 @@ wavequad::v1::DistanceReport measure_distances(const QuadMesh& quads, const TriM
   r.set_quads_to_input_rms(q2i.rms());
   r.set_input_to_quads_rms(i2q.rms());
   r.set_bbox_diagonal(diagonal);
-  auto set_point = [](wavequad::v1::Point3* out, const Eigen::Vector3d& p) {
-    out->set_x(p.x());
-    out->set_y(p.y());
-    out->set_z(p.z());
-  };
   if (q2i.samples > 0) set_point(r.mutable_quads_to_input_max_at(), q2i.max_at);
   if (i2q.samples > 0) set_point(r.mutable_input_to_quads_max_at(), i2q.max_at);
   if (diagonal > 0) {

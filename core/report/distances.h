@@ -38,6 +38,9 @@ std::vector<TriangleTree::Primitive> mesh_triangles(const TriMesh& mesh);
 // The diagonal of the bounding box of the referenced vertices.
 double bbox_diagonal(const TriMesh& mesh);
 
+// Writes x into the report's point p.
+void set_point(wavequad::v1::Point3* p, const Eigen::Vector3d& x);
+
 // Both one-sided Hausdorff distances, means and RMS, absolute and relative
 // to `diagonal` (the input's bounding-box diagonal; <= 0 = computed from input).
 wavequad::v1::DistanceReport measure_distances(const QuadMesh& quads, const TriMesh& input,

@@ -14,12 +14,6 @@ namespace v1 = wavequad::v1;
 
 namespace {
 
-void set_point(v1::Point3* p, const Eigen::Vector3d& x) {
-  p->set_x(x.x());
-  p->set_y(x.y());
-  p->set_z(x.z());
-}
-
 Surface input_units(const Surface& s) {
   Surface out;
   out.mesh = s.mesh;

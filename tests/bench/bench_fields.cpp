@@ -23,9 +23,7 @@ void run(benchmark::State& state, const std::string& name, int quads, bool refin
   const wq::QuadSizing sizing = wq::choose_sizing(input, constraints, wavequad::v1::RemeshOptions{});
   wq::FieldOptions opt;
   opt.refine = refine;
-  opt.subdivision = sizing.subdivision;
-  opt.target_mu = sizing.subdivision * sizing.quad_x;
-  opt.target_eta = sizing.subdivision * sizing.quad_y;
+  wq::set_chart_targets(sizing, opt);
   size_t vertices = 0, singularities = 0;
   int rounds = 0;
   for (auto _ : state) {

@@ -42,9 +42,7 @@ Case& mesh_case(const std::string& file, double quads) {
     constraints.mutable_targets()->set_quads(static_cast<uint32_t>(quads));
     const QuadSizing sizing = choose_sizing(slot->surface, constraints, wavequad::v1::RemeshOptions{});
     FieldOptions fopt;
-    fopt.subdivision = sizing.subdivision;
-    fopt.target_mu = sizing.subdivision * sizing.quad_x;
-    fopt.target_eta = sizing.subdivision * sizing.quad_y;
+    set_chart_targets(sizing, fopt);
     StageContext ctx;
     slot->fields = compute_fields(slot->surface, constraints, fopt, ctx);
     slot->wave = solve_wave(slot->surface, slot->fields, WaveOptions{}, ctx);

@@ -91,9 +91,7 @@ Case& mesh_case(const std::string& file, int quads = 0) {
     const wavequad::v1::RemeshOptions options;
     const QuadSizing sizing = choose_sizing(slot->surface, constraints, options);
     FieldOptions fopt;
-    fopt.subdivision = sizing.subdivision;
-    fopt.target_mu = sizing.subdivision * sizing.quad_x;
-    fopt.target_eta = sizing.subdivision * sizing.quad_y;
+    set_chart_targets(sizing, fopt);
     StageContext ctx;
     const int before = static_cast<int>(slot->surface.mesh.n_vertices());
     slot->fields = compute_fields(slot->surface, constraints, fopt, ctx);

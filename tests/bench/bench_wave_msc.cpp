@@ -107,9 +107,7 @@ int main(int argc, char** argv) {
     if (subdivision > 0) ropt.set_subdivision(static_cast<uint32_t>(subdivision));
     const QuadSizing sizing = choose_sizing(surface, constraints, ropt);
     FieldOptions fopt;
-    fopt.subdivision = sizing.subdivision;
-    fopt.target_mu = sizing.subdivision * sizing.quad_x;
-    fopt.target_eta = sizing.subdivision * sizing.quad_y;
+    set_chart_targets(sizing, fopt);
     StageContext ctx;
     FieldResult fields = compute_fields(surface, constraints, fopt, ctx);
     const double c0 = cpu_seconds();
