@@ -647,7 +647,7 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
     for (int e : path.edges) diag_of_edge[e] = -1;
     for (size_t i = 1; i + 1 < path.vertices.size(); ++i) diag_of_vertex[path.vertices[i]] = -1;
     path = CutPath{};
-    cells[cell_of_diagonal[id]].diagonal = -1;
+    if (cell_of_diagonal[id] >= 0) cells[cell_of_diagonal[id]].diagonal = -1;
   };
   PathSearch search(s);
   // Pass 0 stays in the ascending manifold of the minimum (the vertices
@@ -825,7 +825,59 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
     return shape;
   };
 
-  // 6a. A multi-saddle of multiplicity m - 1 (ALGORITHM.md §6.5), and two
+  // 6a. A region with only 2 corners (a digon) lies between two quasi-dual
+  // edges joining the same minimum and maximum: both arcs of its saddle
+  // reached one extremum, or a cell's diagonal runs beside a feature segment
+  // between the same nodes. The two sides are parallel copies of one edge,
+  // so dropping a diagonal side merges the digon into the region across it
+  // and leaves that region's corners as they were (a quad stays a quad).
+  // Each pass merges every digon whose neighbours it does not disturb.
+  {
+    auto whole_diagonal = [&](const RegionShape& shape, int p0, int p1) {
+      const int n = static_cast<int>(shape.loop.size());
+      const int id = diag_of_edge[shape.loop[p0 % n].edge];
+      if (id < 0) return -1;
+      for (int p = p0; p < p1; ++p)
+        if (diag_of_edge[shape.loop[p % n].edge] != id) return -1;
+      return static_cast<size_t>(p1 - p0) == diagonals[id].edges.size() ? id : -1;
+    };
+    for (bool changed = true; changed;) {
+      ctx.check_cancelled();
+      changed = false;
+      const std::vector<std::vector<int>> comps = face_components();
+      std::vector<int> comp_of_face(nf, -1);
+      for (size_t ci = 0; ci < comps.size(); ++ci)
+        for (int f : comps[ci]) comp_of_face[f] = static_cast<int>(ci);
+      std::vector<uint8_t> touched(comps.size(), 0);
+      for (size_t ci = 0; ci < comps.size(); ++ci) {
+        if (touched[ci]) continue;
+        const RegionShape shape = region_shape(comps[ci]);
+        if (!shape.reason.empty() || shape.corner_pos.size() != 2) continue;
+        const int n = static_cast<int>(shape.loop.size());
+        const int p0 = shape.corner_pos[0], p1 = shape.corner_pos[1];
+        const int a = whole_diagonal(shape, p0, p1), b = whole_diagonal(shape, p1, p0 + n);
+        auto length = [&](int d) {
+          double l = 0;
+          for (int e : diagonals[d].edges) l += edge_length[e];
+          return l;
+        };
+        const int drop = a >= 0 && b >= 0 ? (length(a) >= length(b) ? a : b) : std::max(a, b);  // keep the shorter
+        if (drop < 0) continue;
+        std::vector<int> across;  // the regions on both sides of the dropped diagonal
+        for (int e : diagonals[drop].edges)
+          for (int f : s.edge_faces[e])
+            if (f >= 0) across.push_back(comp_of_face[f]);
+        if (std::any_of(across.begin(), across.end(), [&](int c) { return touched[c]; })) continue;
+        for (int c : across) touched[c] = 1;
+        rip_up(drop);
+        ++out.merged_digons;
+        changed = true;
+      }
+    }
+    if (out.merged_digons > 0) ctx.log().info("msc: {} digon regions merged into their neighbours", out.merged_digons);
+  }
+
+  // 6b. A multi-saddle of multiplicity m - 1 (ALGORITHM.md §6.5), and two
   // charts whose shared diagonal could not be routed, leave a disk with 2m
   // alternating max/min corners. Split it by interior max-min diagonals,
   // one quad at a time, the shortest first.

@@ -140,6 +140,7 @@ struct QuasiDualComplex {
   int failed_diagonals = 0;       // cells whose diagonal could not be routed
   int ripped_up_diagonals = 0;    // diagonals routed again around a walled-in cell
   int split_diagonals = 0;        // diagonals added to split 2m-gons into quads
+  int merged_digons = 0;          // 2-corner regions merged by dropping a diagonal side
   std::vector<Separatrix> separatrices;
 };
 

@@ -247,6 +247,34 @@ TEST(QuasiDual, MonkeySaddleSplitsIntoTwoQuads) {
   EXPECT_EQ(interior, 1);
 }
 
+// A random low-frequency wave on a jittered torus (seed 114 of a search):
+// two diagonals join the same minimum and maximum around a region with no
+// other corner. Merging that digon into the region across one of its
+// diagonals leaves every region a valid chart.
+TEST(QuasiDual, DigonBetweenTwoDiagonalsIsMerged) {
+  const unsigned seed = 114;
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  ParamMesh pm = make_param_torus(24, 12, 0.2, seed);
+  double amplitude[4][4], phase[4][4];
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) amplitude[i][j] = U(rng) / (1 + i + j), phase[i][j] = 3 * U(rng);
+  WaveResult w = wave_from(pm.mesh, [&](int v) {
+    double f = 0;
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j) f += amplitude[i][j] * std::cos(i * pm.param[v][0] + j * pm.param[v][1] + phase[i][j]);
+    return Eigen::Vector4d(f, 0, 0, 0);
+  });
+  Surface s = surface_as_is(pm.mesh);
+  MscOptions options;
+  options.persistence = 0;
+  const QuasiDualComplex q = build_quasi_dual(s, FieldResult{}, w, options, quiet_context());
+  EXPECT_EQ(q.merged_digons, 1);
+  EXPECT_TRUE(q.invalid_regions.empty()) << q.invalid_reasons[0];
+  EXPECT_EQ(q.charts.size(), 14u);
+  expect_consistent(s.mesh, q);
+}
+
 TEST(QuasiDual, ConstantWaveIsConsistent) {
   ParamMesh pm = make_param_torus(24, 12, 0.0, 1);
   Surface s = surface_as_is(pm.mesh);
