@@ -22,6 +22,7 @@ void add_remesh_flags(Args& args) {
   args.option("threads", "1", "threads inside the pipeline; accepted, but every stage runs on one thread today");
   args.option("non-manifold", "refuse", "non-manifold edges: refuse | drop-faces");
   args.option("chart-repair-rounds", "3", "rounds of shrink-refine-recompute where charts are invalid");
+  args.option("chart-repair-growth", "3", "largest vertex count of a repair round, as a multiple of the first round's");
   args.option("max-file-mb", "1024", "largest input file, MiB");
   args.option("max-vertices", "20000000", "largest input vertex count");
   args.option("max-refined-vertices", std::to_string(kDefaultMaxRefinedVertices), "largest vertex count after refinement (the wave needs about 30 KB per vertex)");
@@ -86,6 +87,9 @@ RemeshRequestSpec remesh_spec_from_flags(const Args& args) {
   long long rounds = args.integer("chart-repair-rounds");
   if (rounds < 0 || rounds > 20) throw UsageError("remesh: --chart-repair-rounds must be between 0 and 20");
   spec.options.set_chart_repair_rounds(uint32_t(rounds));
+  const double growth = args.number("chart-repair-growth");
+  if (!(growth >= 1 && growth <= 1000)) throw UsageError("remesh: --chart-repair-growth must be between 1 and 1000");
+  spec.options.set_chart_repair_growth(growth);
   long long mb = args.integer("max-file-mb");
   long long mv = args.integer("max-vertices");
   long long mr = args.integer("max-refined-vertices");

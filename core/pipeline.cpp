@@ -136,6 +136,12 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
   auto& report = out.report;
   PipelineArtifacts local;
   PipelineArtifacts& art = artifacts ? *artifacts : local;
+  if (options.has_chart_repair_rounds() && options.chart_repair_rounds() > 20)
+    throw InvalidInput("options: chart_repair_rounds must be at most 20, got " +
+                       std::to_string(options.chart_repair_rounds()));
+  if (options.has_chart_repair_growth() && !(options.chart_repair_growth() >= 1 && options.chart_repair_growth() <= 1000))
+    throw InvalidInput("options: chart_repair_growth must be between 1 and 1000 (a multiple of the first round's "
+                       "vertex count), got " + std::to_string(options.chart_repair_growth()));
 
   // 1. prepare
   {
@@ -168,6 +174,8 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
   wavequad::v1::Constraints working = constraints;
   const int repair_rounds =
       options.has_chart_repair_rounds() ? int(options.chart_repair_rounds()) : popt.chart_repair_rounds;
+  const double repair_growth =
+      options.has_chart_repair_growth() ? options.chart_repair_growth() : popt.repair_max_growth;
   // With a quad-count target the chart count is only known after the msc;
   // when N_c * s^2 misses the target, the sizes are rescaled and the fields
   // recomputed on the prepared (unrefined) surface.
@@ -189,7 +197,7 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
         repair_failure.clear();
       } else {
         fopt.max_refined_vertices = std::min<uint64_t>(
-            refined_vertex_limit, uint64_t(popt.repair_max_growth * double(first_round_vertices)));
+            refined_vertex_limit, uint64_t(repair_growth * double(first_round_vertices)));
       }
       try {
         art.fields = compute_fields(surface, working, fopt, ctx);
@@ -199,7 +207,7 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
         surface = std::move(failed_round_surface);
         std::ostringstream msg;
         msg << repair_failure << "; repairing them would refine the surface past " << fopt.max_refined_vertices
-            << " vertices (" << popt.repair_max_growth << " times the first round's)";
+            << " vertices (" << repair_growth << " times the first round's, the chart repair growth limit)";
         throw NumericalFailure(msg.str());
       }
       failed_round_surface = Surface{};  // the artifacts belong to this round's surface now
@@ -378,6 +386,7 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
     in.sizing_rule = art.sizing.rule;
     in.subdivision_rule = art.sizing.subdivision_rule;
     in.chart_repair_rounds = repair_rounds;
+    in.chart_repair_growth = repair_growth;
     fill_report(in, report, ctx);
     t.figure("singularities", report.singularities().count());
     t.figure("mean_abs_deviation_from_90", report.quads().mean_abs_deviation_from_90());

@@ -127,6 +127,7 @@ void fill_effective(const ReportInputs& in, v1::EffectiveOptions& e) {
   e.set_sizing_rule(in.sizing_rule);
   e.set_subdivision_rule(in.subdivision_rule);
   if (in.chart_repair_rounds >= 0) e.set_chart_repair_rounds(uint32_t(in.chart_repair_rounds));
+  if (in.chart_repair_growth > 0) e.set_chart_repair_growth(in.chart_repair_growth);
 }
 
 }  // namespace

@@ -50,6 +50,7 @@ struct ReportInputs {
   double quad_size_x = 0, quad_size_y = 0;
   std::string sizing_rule, subdivision_rule;
   int chart_repair_rounds = -1;  // -1 = not given
+  double chart_repair_growth = 0;  // 0 = not given
   std::string version;
 };
 

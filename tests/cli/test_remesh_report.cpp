@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 
 #include <google/protobuf/util/json_util.h>
@@ -171,6 +172,18 @@ TEST(CliRemeshReport, HelpAndUnwritablePaths) {
   for (const char* flag : {"--report", "--picture", "--html"})
     EXPECT_EQ(run("remesh " + in + " -o " + obj + kSquare + " " + flag + " /nonexistent-dir/f").code, 73) << flag;
   EXPECT_FALSE(std::filesystem::exists(obj));
+}
+
+TEST(CliRemeshReport, ChartRepairLimitsAreFlagsAndReported) {
+  const std::string in = kData + "/square.off", obj = tmp("square3.obj"), json = tmp("square3.json");
+  EXPECT_TRUE(has(run("remesh --help").out, "--chart-repair-growth VALUE"));
+  for (const char* bad : {" --chart-repair-growth 0.5", " --chart-repair-growth x", " --chart-repair-rounds 21"})
+    EXPECT_EQ(run("remesh " + in + " -o " + obj + kSquare + bad).code, 64) << bad;
+  CliRun r = run("remesh " + in + " -o " + obj + kSquare + " --chart-repair-growth 2.5 --report " + json);
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream f(json);
+  const std::string report((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  EXPECT_TRUE(has(report, "\"chartRepairGrowth\": 2.5")) << report.substr(0, 2000);
 }
 
 }  // namespace

@@ -5,6 +5,8 @@
 // surface never past the growth cap.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "core/common/errors.h"
 #include "core/field/dump.h"
 #include "core/mesh/io.h"
@@ -20,18 +22,19 @@ TEST(ChartRepair, RefinementPastTheGrowthCapFailsNamingTheRegions) {
   const PolygonSoup input = read_mesh(std::string(WAVEQUAD_SHARED_MESHES) + "/block.off");
   wavequad::v1::Constraints c;
   c.mutable_targets()->set_quads(2000);
-  PipelineOptions popt;
-  popt.repair_max_growth = 1.5;
+  wavequad::v1::RemeshOptions options;
+  options.set_chart_repair_growth(1.5);
   StageContext ctx;
   PipelineArtifacts art;
   std::string what;
   try {
-    remesh(input, c, wavequad::v1::RemeshOptions{}, ctx, popt, &art);
+    remesh(input, c, options, ctx, PipelineOptions{}, &art);
     FAIL() << "block.off at 2000 quads gave valid charts: this test needs another failing case";
   } catch (const NumericalFailure& e) {
     what = e.what();
     EXPECT_NE(what.find("give no valid quad chart"), std::string::npos) << what;
     EXPECT_NE(what.find("would refine the surface past"), std::string::npos) << what;
+    EXPECT_NE(what.find("(1.5 times the first round's, the chart repair growth limit)"), std::string::npos) << what;
     EXPECT_NE(what.find("in input units"), std::string::npos) << what;
   }
   // The repair round that stopped at the cap left the failed round's
@@ -46,6 +49,25 @@ TEST(ChartRepair, RefinementPastTheGrowthCapFailsNamingTheRegions) {
   const std::string kind = invalid_reason_kind(art.complex.invalid_reasons.front());
   EXPECT_NE(what.find(" faces, " + kind + "): "), std::string::npos) << what << "\nexpected kind: " << kind;
   EXPECT_EQ(kind.find(" at vertex "), std::string::npos) << kind;
+}
+
+TEST(ChartRepair, GrowthBelowOneOrRoundsPastTwentyAreRefused) {
+  const PolygonSoup input = read_mesh(std::string(WAVEQUAD_SHARED_MESHES) + "/fandisk.off");
+  StageContext ctx;
+  for (double growth : {0.5, 0.0, -2.0, std::nan(""), 1e9}) {
+    wavequad::v1::RemeshOptions options;
+    options.set_chart_repair_growth(growth);
+    try {
+      remesh(input, wavequad::v1::Constraints{}, options, ctx);
+      ADD_FAILURE() << "growth " << growth << " was accepted";
+    } catch (const InvalidInput& e) {
+      EXPECT_NE(std::string(e.what()).find("chart_repair_growth must be between 1 and 1000"), std::string::npos)
+          << e.what();
+    }
+  }
+  wavequad::v1::RemeshOptions options;
+  options.set_chart_repair_rounds(21);
+  EXPECT_THROW(remesh(input, wavequad::v1::Constraints{}, options, ctx), InvalidInput);
 }
 
 TEST(ChartRepair, ReasonKindsDropVertexIds) {
