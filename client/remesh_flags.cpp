@@ -85,10 +85,13 @@ RemeshRequestSpec remesh_spec_from_flags(const Args& args) {
   else
     throw UsageError("remesh: --non-manifold must be refuse or drop-faces, got '" + nm + "'");
   long long rounds = args.integer("chart-repair-rounds");
-  if (rounds < 0 || rounds > 20) throw UsageError("remesh: --chart-repair-rounds must be between 0 and 20");
+  if (rounds < 0 || rounds > kMaxChartRepairRounds)
+    throw UsageError("remesh: --chart-repair-rounds must be between 0 and " + std::to_string(kMaxChartRepairRounds));
   spec.options.set_chart_repair_rounds(uint32_t(rounds));
   const double growth = args.number("chart-repair-growth");
-  if (!(growth >= 1 && growth <= 1000)) throw UsageError("remesh: --chart-repair-growth must be between 1 and 1000");
+  if (!(growth >= 1 && growth <= kMaxChartRepairGrowth))
+    throw UsageError("remesh: --chart-repair-growth must be between 1 and " +
+                     std::to_string(int(kMaxChartRepairGrowth)));
   spec.options.set_chart_repair_growth(growth);
   long long mb = args.integer("max-file-mb");
   long long mv = args.integer("max-vertices");

@@ -136,12 +136,15 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
   auto& report = out.report;
   PipelineArtifacts local;
   PipelineArtifacts& art = artifacts ? *artifacts : local;
-  if (options.has_chart_repair_rounds() && options.chart_repair_rounds() > 20)
-    throw InvalidInput("options: chart_repair_rounds must be at most 20, got " +
-                       std::to_string(options.chart_repair_rounds()));
-  if (options.has_chart_repair_growth() && !(options.chart_repair_growth() >= 1 && options.chart_repair_growth() <= 1000))
-    throw InvalidInput("options: chart_repair_growth must be between 1 and 1000 (a multiple of the first round's "
-                       "vertex count), got " + std::to_string(options.chart_repair_growth()));
+  if (options.has_chart_repair_rounds() && options.chart_repair_rounds() > kMaxChartRepairRounds)
+    throw InvalidInput("options: chart_repair_rounds must be at most " + std::to_string(kMaxChartRepairRounds) +
+                       ", got " + std::to_string(options.chart_repair_rounds()));
+  if (options.has_chart_repair_growth() &&
+      !(options.chart_repair_growth() >= 1 && options.chart_repair_growth() <= kMaxChartRepairGrowth))
+    throw InvalidInput("options: chart_repair_growth must be between 1 and " +
+                       std::to_string(int(kMaxChartRepairGrowth)) +
+                       " (a multiple of the first round's vertex count), got " +
+                       std::to_string(options.chart_repair_growth()));
 
   // 1. prepare
   {

@@ -3,6 +3,7 @@
 // report, with per-stage progress and cancellation. The CLI and the service
 // both call remesh(); neither runs a stage by itself.
 #include <array>
+#include <cstdint>
 #include <string>
 
 #include "core/common/context.h"
@@ -56,6 +57,10 @@ QuadSizing choose_sizing(const Surface& surface, const wavequad::v1::Constraints
 // The field stage's chart targets for this sizing: charts of s x s quads
 // (ALGORITHM.md, "Sizing"), so mu, eta are s times the quad sizes.
 void set_chart_targets(const QuadSizing& sizing, FieldOptions& fields);
+
+// The largest chart repair settings a remesh accepts (RemeshOptions).
+inline constexpr uint32_t kMaxChartRepairRounds = 20;
+inline constexpr double kMaxChartRepairGrowth = 1000;
 
 // Every stage's options; the defaults are the paper's.
 struct PipelineOptions {

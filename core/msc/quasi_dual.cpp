@@ -825,6 +825,28 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
     return shape;
   };
 
+  // The quasi-dual edge that the loop's halfedges [p0, p1) run along whole:
+  // (true, diagonal id) or (false, cut segment id); id -1 when they are not
+  // exactly one whole diagonal or segment.
+  auto whole_side = [&](const std::vector<Halfedge>& loop, int p0, int p1) {
+    const int n = static_cast<int>(loop.size());
+    const int e0 = loop[p0 % n].edge;
+    const bool diag = diag_of_edge[e0] >= 0;
+    const int id = diag ? diag_of_edge[e0] : seg_of_edge[e0];
+    for (int p = p0; p < p1; ++p) {
+      const int e = loop[p % n].edge;
+      if ((diag_of_edge[e] >= 0) != diag || (diag ? diag_of_edge[e] : seg_of_edge[e]) != id)
+        return std::make_pair(diag, -1);
+    }
+    const size_t expected = diag ? diagonals[id].edges.size() : segments[id].edges.size();
+    return std::make_pair(diag, static_cast<size_t>(p1 - p0) == expected ? id : -1);
+  };
+  auto diagonal_length = [&](int d) {
+    double l = 0;
+    for (int e : diagonals[d].edges) l += edge_length[e];
+    return l;
+  };
+
   // 6a. A region with only 2 corners (a digon) lies between two quasi-dual
   // edges joining the same minimum and maximum: both arcs of its saddle
   // reached one extremum, or a cell's diagonal runs beside a feature segment
@@ -834,12 +856,8 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
   // Each pass merges every digon whose neighbours it does not disturb.
   {
     auto whole_diagonal = [&](const RegionShape& shape, int p0, int p1) {
-      const int n = static_cast<int>(shape.loop.size());
-      const int id = diag_of_edge[shape.loop[p0 % n].edge];
-      if (id < 0) return -1;
-      for (int p = p0; p < p1; ++p)
-        if (diag_of_edge[shape.loop[p % n].edge] != id) return -1;
-      return static_cast<size_t>(p1 - p0) == diagonals[id].edges.size() ? id : -1;
+      const auto [diag, id] = whole_side(shape.loop, p0, p1);
+      return diag ? id : -1;
     };
     for (bool changed = true; changed;) {
       ctx.check_cancelled();
@@ -856,12 +874,8 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
         const int n = static_cast<int>(shape.loop.size());
         const int p0 = shape.corner_pos[0], p1 = shape.corner_pos[1];
         const int a = whole_diagonal(shape, p0, p1), b = whole_diagonal(shape, p1, p0 + n);
-        auto length = [&](int d) {
-          double l = 0;
-          for (int e : diagonals[d].edges) l += edge_length[e];
-          return l;
-        };
-        const int drop = a >= 0 && b >= 0 ? (length(a) >= length(b) ? a : b) : std::max(a, b);  // keep the shorter
+        const int drop = a >= 0 && b >= 0 ? (diagonal_length(a) >= diagonal_length(b) ? a : b)
+                                          : std::max(a, b);  // keep the shorter
         if (drop < 0) continue;
         std::vector<int> across;  // the regions on both sides of the dropped diagonal
         for (int e : diagonals[drop].edges)
@@ -1001,20 +1015,11 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
       const int n = static_cast<int>(border.size());
       for (int k = 0; k < 4 && reason.empty(); ++k) {
         const int p0 = corner_pos[k], p1 = k + 1 < 4 ? corner_pos[k + 1] : corner_pos[0] + n;
-        const int e0 = border[p0 % n].edge;
-        const bool diag = diag_of_edge[e0] >= 0;
-        const int id = diag ? diag_of_edge[e0] : seg_of_edge[e0];
-        bool whole = true;
-        for (int p = p0; p < p1; ++p) {
-          const int e = border[p % n].edge;
-          if ((diag_of_edge[e] >= 0) != diag || (diag ? diag_of_edge[e] : seg_of_edge[e]) != id) whole = false;
-        }
-        const size_t expected = diag ? diagonals[id].edges.size() : segments[id].edges.size();
-        if (!whole || static_cast<size_t>(p1 - p0) != expected) {
+        side_source[k] = whole_side(border, p0, p1);
+        if (side_source[k].second < 0) {
           reason = "side " + std::to_string(k) + " is not one whole quasi-dual edge";
           break;
         }
-        side_source[k] = {diag, id};
       }
     }
     if (reason.empty()) {
