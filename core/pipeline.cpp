@@ -246,7 +246,7 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
         refined_edges += refine_faces(surface, art.fields, art.wave, faces, ctx);
         art.complex = build_quasi_dual(surface, art.fields, art.wave, popt.msc, ctx);
       }
-      t.figure("split_node_faces", stars.split_faces);
+      t.figure("split_node_edges", stars.split_edges);
       t.figure("refined_edges", refined_edges);
       int minima = 0, maxima = 0, saddles = 0;
       for (auto& c : art.complex.critical_points) {

@@ -109,14 +109,6 @@ class Carrier {
       if (!feat.edge_is_feature.empty()) feat.edge_is_feature.push_back(feature ? 1 : 0);
     }
   }
-  // New faces (beyond the data) name the input face of `parent`.
-  void new_faces(int parent) {
-    auto& of = surface_.input_face_of;
-    if (of.empty() || of.size() >= mesh_.n_faces() || parent >= static_cast<int>(of.size())) return;
-    const int input = of[parent];
-    while (of.size() < mesh_.n_faces()) of.push_back(input);
-  }
-
   void finish() {
     fields_.tangents = build_tangent_spaces(mesh_);
     fields_.cross.vertex_angle.resize(mesh_.n_vertices());
@@ -226,73 +218,14 @@ double iso_log_size(const FieldResult& fields, int e) {
 
 }  // namespace
 
-NodeStarResult split_node_stars(Surface& surface, FieldResult& fields, WaveResult& wave,
-                                const NodeStarOptions& options, StageContext& ctx) {
-  NodeStarResult result;
-  if (options.rounds < 0) throw InvalidInput("local refinement: node star rounds must be >= 0");
+namespace {
+
+// Splits each of `edges` (distinct) at its midpoint, joining it to the
+// apexes on both sides, and carries the data.
+int split_edges(Surface& surface, FieldResult& fields, WaveResult& wave, const std::vector<int>& edges,
+                StageContext& ctx) {
   TriMesh& mesh = surface.mesh;
-  for (int round = 0; round < options.rounds; ++round) {
-    ctx.check_cancelled();
-    Carrier carry(surface, fields, wave);
-    const size_t nv = mesh.n_vertices(), nf = mesh.n_faces();
-    std::vector<double> F(nv);
-    for (size_t v = 0; v < nv; ++v) F[v] = wave.f[v][0];
-    const std::vector<int> nodes = extrema_of(mesh, fields, F);
-    if (round == 0) result.extrema = static_cast<int>(nodes.size());
-
-    std::vector<uint8_t> face_marked(nf, 0);
-    std::vector<int> faces;
-    for (int v : nodes)
-      for (auto fh : mesh.vf_range(TriMesh::VertexHandle(v)))
-        if (!face_marked[fh.idx()]) face_marked[fh.idx()] = 1, faces.push_back(fh.idx());
-    if (faces.empty()) break;
-
-    for (int f : faces) {
-      const auto fh = TriMesh::FaceHandle(f);
-      int corner[3], k = 0;
-      double log_size = 0;
-      for (auto heh : mesh.fh_range(fh)) {
-        corner[k++] = mesh.to_vertex_handle(heh).idx();
-        log_size += iso_log_size(fields, mesh.edge_handle(heh).idx()) / 3.0;
-      }
-      Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-      double cc = 0;
-      for (int c : corner) {
-        centroid += to_eigen(mesh.point(TriMesh::VertexHandle(c))) / 3.0;
-        cc += wave.f[c][0] / 3.0;
-      }
-      const Eigen::Vector3d n = face_normal(mesh, fh);
-      Eigen::Vector3d dir = carry.cross_dir(corner[0]) - carry.cross_dir(corner[0]).dot(n) * n;
-      if (dir.squaredNorm() < 1e-24) dir = to_eigen(mesh.point(TriMesh::VertexHandle(corner[1]))) - centroid;
-
-      const size_t edges_before = mesh.n_edges(), faces_before = mesh.n_faces();
-      mesh.split(fh, mesh.add_vertex(to_om(centroid)));
-      if (mesh.n_edges() != edges_before + 3 || mesh.n_faces() != faces_before + 2)
-        throw NumericalFailure("local refinement: splitting face " + std::to_string(f) +
-                               " did not add 3 edges and 2 faces");
-      ++result.split_faces;
-      carry.new_vertex(cc, dir.normalized(), false, corner[0]);
-      carry.new_edges(log_size, false);
-      carry.new_faces(f);
-    }
-    carry.finish();
-  }
-  ctx.log().debug("msc: split the stars of {} extrema ({} faces)", result.extrema, result.split_faces);
-  return result;
-}
-
-int refine_faces(Surface& surface, FieldResult& fields, WaveResult& wave, const std::vector<int>& faces,
-                 StageContext& ctx) {
-  TriMesh& mesh = surface.mesh;
-  for (int f : faces)
-    if (f < 0 || f >= static_cast<int>(mesh.n_faces()))
-      throw InvalidInput("local refinement: face " + std::to_string(f) + " is not in the mesh");
   Carrier carry(surface, fields, wave);
-  std::vector<int> edges;
-  std::vector<uint8_t> marked(mesh.n_edges(), 0);
-  for (int f : faces)
-    for (auto eh : mesh.fe_range(TriMesh::FaceHandle(f)))
-      if (!marked[eh.idx()]) marked[eh.idx()] = 1, edges.push_back(eh.idx());
   const bool has_features = !fields.features.edge_is_feature.empty();
   int split = 0;
   for (int e : edges) {
@@ -342,8 +275,58 @@ int refine_faces(Surface& surface, FieldResult& fields, WaveResult& wave, const 
     }
   }
   carry.finish();
+  return split;
+}
+
+}  // namespace
+
+int refine_faces(Surface& surface, FieldResult& fields, WaveResult& wave, const std::vector<int>& faces,
+                 StageContext& ctx) {
+  TriMesh& mesh = surface.mesh;
+  for (int f : faces)
+    if (f < 0 || f >= static_cast<int>(mesh.n_faces()))
+      throw InvalidInput("local refinement: face " + std::to_string(f) + " is not in the mesh");
+  std::vector<int> edges;
+  std::vector<uint8_t> marked(mesh.n_edges(), 0);
+  for (int f : faces)
+    for (auto eh : mesh.fe_range(TriMesh::FaceHandle(f)))
+      if (!marked[eh.idx()]) marked[eh.idx()] = 1, edges.push_back(eh.idx());
+  const int split = split_edges(surface, fields, wave, edges, ctx);
   ctx.log().debug("msc: refined {} faces ({} edges split)", faces.size(), split);
   return split;
 }
+
+NodeStarResult split_node_stars(Surface& surface, FieldResult& fields, WaveResult& wave,
+                                const NodeStarOptions& options, StageContext& ctx) {
+  NodeStarResult result;
+  if (options.rounds < 0) throw InvalidInput("local refinement: node star rounds must be >= 0");
+  TriMesh& mesh = surface.mesh;
+  for (int round = 0; round < options.rounds; ++round) {
+    ctx.check_cancelled();
+    const size_t nv = mesh.n_vertices();
+    std::vector<double> F(nv);
+    for (size_t v = 0; v < nv; ++v) F[v] = wave.f[v][0];
+    const std::vector<int> nodes = extrema_of(mesh, fields, F);
+    if (round == 0) result.extrema = static_cast<int>(nodes.size());
+
+    // The edges opposite the extrema in their stars. Splitting one joins
+    // its midpoint to the extremum and to the apex across, so each new
+    // spoke opens a corridor out of the star.
+    std::vector<uint8_t> edge_marked(mesh.n_edges(), 0);
+    std::vector<int> link;
+    for (int v : nodes)
+      for (auto fh : mesh.vf_range(TriMesh::VertexHandle(v)))
+        for (auto heh : mesh.fh_range(fh)) {
+          const auto eh = mesh.edge_handle(heh);
+          if (mesh.from_vertex_handle(heh).idx() == v || mesh.to_vertex_handle(heh).idx() == v) continue;
+          if (!edge_marked[eh.idx()]) edge_marked[eh.idx()] = 1, link.push_back(eh.idx());
+        }
+    if (link.empty()) break;
+    result.split_edges += split_edges(surface, fields, wave, link, ctx);
+  }
+  ctx.log().debug("msc: split the stars of {} extrema ({} edges)", result.extrema, result.split_edges);
+  return result;
+}
+
 
 }  // namespace wq

@@ -1,5 +1,8 @@
-// split_node_stars: the extrema's stars split 1-to-3 leave F's critical
-// points, the complex and the fields where they were.
+// split_node_stars: splitting the edges opposite the extrema leaves F's
+// critical points, the complex and the fields where they were.
+#include <algorithm>
+#include <array>
+
 #include <gtest/gtest.h>
 
 #include "core/field/frames.h"
@@ -74,13 +77,21 @@ TEST(NodeStars, SplitsEveryExtremumStarAndKeepsTheComplex) {
   const EdgeFrames frames_before = sq.fields.frames;
   std::vector<int> degree_before(nv);
   for (size_t v = 0; v < nv; ++v) degree_before[v] = sq.surface.mesh.valence(TriMesh::VertexHandle(v));
+  std::vector<std::array<int, 2>> ends_before(ne);
+  for (size_t e = 0; e < ne; ++e) {
+    const auto h = sq.surface.mesh.halfedge_handle(sq.surface.mesh.edge_handle(static_cast<int>(e)), 0);
+    ends_before[e] = {sq.surface.mesh.from_vertex_handle(h).idx(), sq.surface.mesh.to_vertex_handle(h).idx()};
+  }
 
   const NodeStarResult r = split_node_stars(sq.surface, sq.fields, sq.wave, NodeStarOptions{}, quiet_context());
   const TriMesh& m = sq.surface.mesh;
   EXPECT_GT(r.extrema, 0);
-  EXPECT_EQ(m.n_vertices(), nv + r.split_faces);
-  EXPECT_EQ(m.n_edges(), ne + 3 * r.split_faces);
-  EXPECT_EQ(m.n_faces(), nf + 2 * r.split_faces);
+  EXPECT_GT(r.split_edges, 0);
+  EXPECT_EQ(m.n_vertices(), nv + r.split_edges);
+  // Each split adds a vertex, and an edge and a face per side.
+  EXPECT_GT(m.n_faces(), nf + r.split_edges);
+  EXPECT_LE(m.n_faces(), nf + 2 * r.split_edges);
+  EXPECT_EQ(m.n_vertices() - m.n_edges() + m.n_faces(), nv - ne + nf);
   // Every per-element array follows the mesh.
   EXPECT_EQ(sq.wave.f.size(), m.n_vertices());
   EXPECT_EQ(sq.fields.sizes.log_mu.size(), m.n_edges());
@@ -100,12 +111,16 @@ TEST(NodeStars, SplitsEveryExtremumStarAndKeepsTheComplex) {
   EXPECT_EQ(after.boundary_minima, before.boundary_minima);
   EXPECT_EQ(after.boundary_maxima, before.boundary_maxima);
 
-  // An interior extremum's degree doubled; old edges keep their frames.
+  // An interior extremum's degree doubled; old edges that were not split
+  // keep their frames.
   int doubled = 0;
   for (size_t v = 0; v < nv; ++v)
     if (m.valence(TriMesh::VertexHandle(v)) == 2u * static_cast<unsigned>(degree_before[v])) ++doubled;
   EXPECT_GE(doubled, before.minima + before.maxima);
   for (size_t e = 0; e < ne; ++e) {
+    const auto h = m.halfedge_handle(m.edge_handle(static_cast<int>(e)), 0);
+    if (m.from_vertex_handle(h).idx() != ends_before[e][0] || m.to_vertex_handle(h).idx() != ends_before[e][1])
+      continue;
     EXPECT_EQ(sq.fields.frames.angle[e], frames_before.angle[e]) << "edge " << e;
     EXPECT_EQ(sq.fields.frames.matching[e], frames_before.matching[e]) << "edge " << e;
   }
@@ -212,12 +227,48 @@ TEST(LocalRefinement, SizesAcrossASharpFoldStayBetweenTheInputSizes) {
   }
 }
 
+// A diagonal that leaves an extremum between two others needs a free
+// corridor out of its star, not a pocket: every new neighbour of an interior
+// extremum has a neighbour outside the extremum's old closed star (a
+// centroid split would join it only to the extremum and two of its ring).
+TEST(NodeStars, EveryNewSpokeLeadsOutOfTheStar) {
+  Square sq = make_square();
+  const TriMesh& m = sq.surface.mesh;
+  const size_t nv = m.n_vertices();
+  std::vector<int> kind;
+  classify_pl_critical_points(m, cc_of(sq.wave), &kind);
+  std::vector<std::vector<int>> closed_star(nv);
+  for (size_t v = 0; v < nv; ++v) {
+    const auto vh = m.vertex_handle(static_cast<int>(v));
+    if ((kind[v] != -1 && kind[v] != 1) || m.is_boundary(vh)) continue;
+    closed_star[v].push_back(static_cast<int>(v));
+    for (auto w : m.vv_range(vh)) closed_star[v].push_back(w.idx());
+  }
+  split_node_stars(sq.surface, sq.fields, sq.wave, NodeStarOptions{}, quiet_context());
+  int extrema = 0, spokes = 0;
+  for (size_t v = 0; v < nv; ++v) {
+    if (closed_star[v].empty()) continue;
+    ++extrema;
+    const auto& star = closed_star[v];
+    for (auto w : m.vv_range(m.vertex_handle(static_cast<int>(v)))) {
+      if (static_cast<size_t>(w.idx()) < nv) continue;
+      ++spokes;
+      bool leads_out = false;
+      for (auto x : m.vv_range(w))
+        if (std::find(star.begin(), star.end(), x.idx()) == star.end()) leads_out = true;
+      EXPECT_TRUE(leads_out) << "new vertex " << w.idx() << " next to extremum " << v << " is a pocket";
+    }
+  }
+  EXPECT_GT(extrema, 0);
+  EXPECT_GE(spokes, 4 * extrema);
+}
+
 TEST(NodeStars, ZeroRoundsChangeNothingAndMismatchedInputIsRefused) {
   Square sq = make_square();
   const size_t nv = sq.surface.mesh.n_vertices();
   NodeStarOptions none;
   none.rounds = 0;
-  EXPECT_EQ(split_node_stars(sq.surface, sq.fields, sq.wave, none, quiet_context()).split_faces, 0);
+  EXPECT_EQ(split_node_stars(sq.surface, sq.fields, sq.wave, none, quiet_context()).split_edges, 0);
   EXPECT_EQ(sq.surface.mesh.n_vertices(), nv);
   sq.wave.f.pop_back();
   EXPECT_THROW(split_node_stars(sq.surface, sq.fields, sq.wave, NodeStarOptions{}, quiet_context()), InvalidInput);
