@@ -12,8 +12,11 @@
 //    disjoint from the others (rip-up and reroute where earlier ones wall a
 //    cell in); a cell along a cut between consecutive feature extrema uses
 //    the cut itself.
-// 6. Charts: the face components between diagonals and cuts, each checked
-//    (disk, one boundary loop, 4 distinct corners, 4 whole sides).
+// 6. Charts: the face components between diagonals and cuts. Digons merge
+//    into a neighbour; 2m-gons split into quads by interior max-min
+//    diagonals, or at a new node inside joined to every other corner. Each
+//    region is checked (disk, one boundary loop, 4 distinct corners, 4
+//    whole sides).
 #include <algorithm>
 #include <cmath>
 #include <deque>
@@ -894,7 +897,8 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
   // 6b. A multi-saddle of multiplicity m - 1 (ALGORITHM.md §6.5), and two
   // charts whose shared diagonal could not be routed, leave a disk with 2m
   // alternating max/min corners. Split it by interior max-min diagonals,
-  // one quad at a time, the shortest first.
+  // one quad at a time, the shortest first, or, when there is none, into m
+  // quads at a new node inside.
   {
     std::vector<int> face_region(nf, -1);
     // Shortest path from a to b through the region's interior; empty if none.
@@ -904,6 +908,84 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
         if (face_region[s.edge_faces[e][0]] != region || face_region[s.edge_faces[e][1]] != region) return -1.0;
         return edge_length[e];
       });
+    };
+    // A 2m-gon with no interior max-min path (one of its corners is walled
+    // in on that side) still splits into m quads at a new node inside it,
+    // joined to every other corner: the paths to the corners of one parity
+    // leave the others alone. The new node is the interior vertex nearest
+    // to all of them (minimax), or the next candidates when the paths from
+    // it cannot be made disjoint.
+    std::vector<double> dist(ns, std::numeric_limits<double>::infinity());
+    std::vector<int> touched;
+    auto distances_from = [&](int source, int region, std::vector<std::pair<int, double>>& reached) {
+      using Item = std::pair<double, int>;
+      std::priority_queue<Item, std::vector<Item>, std::greater<Item>> pq;
+      dist[source] = 0;
+      touched.push_back(source);
+      pq.push({0.0, source});
+      reached.clear();
+      while (!pq.empty()) {
+        const auto [d, v] = pq.top();
+        pq.pop();
+        if (d > dist[v]) continue;
+        if (v != source) reached.push_back({v, d});
+        for (int i = s.vertex_edge_offset[v]; i < s.vertex_edge_offset[v + 1]; ++i) {
+          const int e = s.vertex_edges[i];
+          const int w = s.other_vertex(e, v);
+          if (closed(e, w, -1) || face_region[s.edge_faces[e][0]] != region ||
+              face_region[s.edge_faces[e][1]] != region)
+            continue;
+          const double nd = d + edge_length[e];
+          if (nd < dist[w]) {
+            if (std::isinf(dist[w])) touched.push_back(w);
+            dist[w] = nd;
+            pq.push({nd, w});
+          }
+        }
+      }
+      for (int v : touched) dist[v] = std::numeric_limits<double>::infinity();
+      touched.clear();
+    };
+    auto split_at_center = [&](const RegionShape& shape, int region) {
+      const int n = static_cast<int>(shape.corner_pos.size());
+      std::vector<std::pair<int, double>> reached;
+      for (int parity = 0; parity < 2; ++parity) {
+        std::vector<int> targets;
+        for (int i = parity; i < n; i += 2) targets.push_back(shape.loop[shape.corner_pos[i]].from);
+        // Per interior vertex: (farthest target, sum, targets reaching it).
+        std::map<int, std::array<double, 3>> score;
+        for (int t : targets) {
+          distances_from(t, region, reached);
+          for (const auto& [v, d] : reached) {
+            auto& sc = score[v];
+            sc[0] = std::max(sc[0], d), sc[1] += d, sc[2] += 1;
+          }
+        }
+        std::vector<std::pair<std::pair<double, double>, int>> candidates;
+        for (const auto& [v, sc] : score)
+          if (sc[2] == static_cast<double>(targets.size())) candidates.push_back({{sc[0], sc[1]}, v});
+        std::sort(candidates.begin(), candidates.end());
+        if (candidates.size() > static_cast<size_t>(options.center_split_candidates))
+          candidates.resize(options.center_split_candidates);
+        for (const auto& cand : candidates) {
+          const int x = cand.second;
+          is_node[x] = 1;
+          std::vector<int> added_ids;
+          bool ok = true;
+          for (int t : targets) {
+            CutPath path = route(x, t, region);
+            if (path.vertices.empty()) {
+              ok = false;
+              break;
+            }
+            added_ids.push_back(add_diagonal(path, -1));
+          }
+          if (ok) return true;
+          for (int d : added_ids) rip_up(d);
+          is_node[x] = 0;
+        }
+      }
+      return false;
     };
     for (int pass = 0; pass < options.max_split_passes; ++pass) {
       ctx.check_cancelled();
@@ -922,6 +1004,13 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
           auto candidate = route(a, b, static_cast<int>(ci));
           if (candidate.cost < best.cost) best = std::move(candidate);
         }
+        if (best.vertices.empty() && n <= 2 * options.max_center_split_valence &&
+            split_at_center(shape, static_cast<int>(ci))) {
+          ++out.center_splits;
+          ++added;
+          for (int f : comps[ci]) face_region[f] = -1;
+          continue;
+        }
         if (best.vertices.empty())
           ctx.log().debug("msc: a region of {} faces with {} corners has no interior max-min path",
                           comps[ci].size(), n);
@@ -936,6 +1025,7 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
       out.split_diagonals += added;
       if (added == 0) break;
     }
+    if (out.center_splits > 0) ctx.log().info("msc: {} regions split into quads at a new node", out.center_splits);
   }
 
   const std::vector<std::vector<int>> components = face_components();

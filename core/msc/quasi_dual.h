@@ -53,6 +53,11 @@ struct MscOptions {
   // diagonals (multi-saddles, unroutable diagonals); each round cuts one quad
   // off every such region.
   int max_split_passes = 8;
+  // A 2m-gon without an interior max-min path, m up to this, is split into
+  // m quads at a new node inside it; the nodes nearest to the corners are
+  // tried, at most this many.
+  int max_center_split_valence = 4;
+  int center_split_candidates = 8;
 };
 
 enum class CriticalKind { Minimum, Saddle, Maximum };
@@ -141,6 +146,7 @@ struct QuasiDualComplex {
   int ripped_up_diagonals = 0;    // diagonals routed again around a walled-in cell
   int split_diagonals = 0;        // diagonals added to split 2m-gons into quads
   int merged_digons = 0;          // 2-corner regions merged by dropping a diagonal side
+  int center_splits = 0;          // 2m-gons split into m quads at a new node inside
   std::vector<Separatrix> separatrices;
 };
 

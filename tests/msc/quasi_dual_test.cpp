@@ -275,6 +275,57 @@ TEST(QuasiDual, DigonBetweenTwoDiagonalsIsMerged) {
   expect_consistent(s.mesh, q);
 }
 
+// A random low-frequency wave on a coarse jittered torus (seed 62 of a
+// search): one region has 6 corners, and none of its opposite corner pairs
+// can be joined inside it. A new node inside, joined to three alternate
+// corners, splits it into three quads; without that the region stays
+// invalid.
+TEST(QuasiDual, HexagonWithoutDiagonalSplitsAtANewNode) {
+  const unsigned seed = 62;
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  ParamMesh pm = make_param_torus(12, 6, 0.2, seed);
+  double amplitude[4][4], phase[4][4];
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) amplitude[i][j] = U(rng) / (1 + i + j), phase[i][j] = 3 * U(rng);
+  WaveResult w = wave_from(pm.mesh, [&](int v) {
+    double f = 0;
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j) f += amplitude[i][j] * std::cos(i * pm.param[v][0] + j * pm.param[v][1] + phase[i][j]);
+    return Eigen::Vector4d(f, 0, 0, 0);
+  });
+  Surface s = surface_as_is(pm.mesh);
+  MscOptions options;
+  options.persistence = 0;
+  const QuasiDualComplex q = build_quasi_dual(s, FieldResult{}, w, options, quiet_context());
+  EXPECT_EQ(q.center_splits, 1);
+  EXPECT_TRUE(q.invalid_regions.empty()) << q.invalid_reasons[0];
+  EXPECT_EQ(q.charts.size(), 14u);
+  expect_consistent(s.mesh, q);
+  // The new node is no extremum of the wave, and three charts meet there.
+  std::vector<int> charts_at(q.nodes.size(), 0);
+  for (const Chart& c : q.charts)
+    for (int n : c.corners) ++charts_at[n];
+  std::vector<int> kind;
+  classify_pl_critical_points(s.mesh, [&] {
+    std::vector<double> F(w.f.size());
+    for (size_t v = 0; v < F.size(); ++v) F[v] = w.f[v][0];
+    return F;
+  }(), &kind);
+  int centres = 0;
+  for (size_t n = 0; n < q.nodes.size(); ++n)
+    if (kind[q.nodes[n].vertex] != -1 && kind[q.nodes[n].vertex] != 1) {
+      ++centres;
+      EXPECT_EQ(charts_at[n], 3);
+    }
+  EXPECT_EQ(centres, 1);
+
+  options.max_center_split_valence = 0;
+  const QuasiDualComplex without = build_quasi_dual(s, FieldResult{}, w, options, quiet_context());
+  ASSERT_EQ(without.invalid_regions.size(), 1u);
+  EXPECT_EQ(without.invalid_reasons[0], "6 corners instead of 4");
+}
+
 TEST(QuasiDual, ConstantWaveIsConsistent) {
   ParamMesh pm = make_param_torus(24, 12, 0.0, 1);
   Surface s = surface_as_is(pm.mesh);
