@@ -328,5 +328,4 @@ NodeStarResult split_node_stars(Surface& surface, FieldResult& fields, WaveResul
   return result;
 }
 
-
 }  // namespace wq

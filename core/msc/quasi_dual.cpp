@@ -257,15 +257,17 @@ struct CutPath {
 // Dijkstra over the cut surface's edges, with buffers kept between
 // searches so each costs only what it visits. step(e, v, w) is the cost of
 // walking edge e from v to w, negative to forbid it. At most `budget`
-// vertices are settled.
+// vertices are settled; `settled` (optional) gets each one but the source
+// with its distance, nearest first.
 class PathSearch {
  public:
   explicit PathSearch(const CutSurface& s)
       : s_(s), dist_(s.n_vertices(), std::numeric_limits<double>::infinity()), via_(s.n_vertices(), -1) {}
 
   template <class Step>
-  CutPath run(int source, int target, const Step& step,
-              size_t budget = std::numeric_limits<size_t>::max()) {
+  CutPath run(int source, int target, const Step& step, size_t budget = std::numeric_limits<size_t>::max(),
+              std::vector<std::pair<int, double>>* settled_out = nullptr) {
+    if (settled_out) settled_out->clear();
     using Item = std::pair<double, int>;
     std::priority_queue<Item, std::vector<Item>, std::greater<Item>> pq;
     dist_[source] = 0;
@@ -278,6 +280,7 @@ class PathSearch {
       pq.pop();
       if (d > dist_[v]) continue;
       if (++settled > budget) break;
+      if (settled_out && v != source) settled_out->push_back({v, d});
       if (v == target) {
         found = true;
         break;
@@ -901,51 +904,22 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
   // quads at a new node inside.
   {
     std::vector<int> face_region(nf, -1);
-    // Shortest path from a to b through the region's interior; empty if none.
-    auto route = [&](int a, int b, int region) {
-      return search.run(a, b, [&](int e, int, int w) {
-        if (closed(e, w, b)) return -1.0;
+    // Steps through the region's interior towards `target` (-1: none).
+    auto interior_step = [&](int target, int region) {
+      return [&, target, region](int e, int, int w) {
+        if (closed(e, w, target)) return -1.0;
         if (face_region[s.edge_faces[e][0]] != region || face_region[s.edge_faces[e][1]] != region) return -1.0;
         return edge_length[e];
-      });
+      };
     };
+    // Shortest path from a to b through the region's interior; empty if none.
+    auto route = [&](int a, int b, int region) { return search.run(a, b, interior_step(b, region)); };
     // A 2m-gon with no interior max-min path (one of its corners is walled
     // in on that side) still splits into m quads at a new node inside it,
     // joined to every other corner: the paths to the corners of one parity
     // leave the others alone. The new node is the interior vertex nearest
     // to all of them (minimax), or the next candidates when the paths from
     // it cannot be made disjoint.
-    std::vector<double> dist(ns, std::numeric_limits<double>::infinity());
-    std::vector<int> touched;
-    auto distances_from = [&](int source, int region, std::vector<std::pair<int, double>>& reached) {
-      using Item = std::pair<double, int>;
-      std::priority_queue<Item, std::vector<Item>, std::greater<Item>> pq;
-      dist[source] = 0;
-      touched.push_back(source);
-      pq.push({0.0, source});
-      reached.clear();
-      while (!pq.empty()) {
-        const auto [d, v] = pq.top();
-        pq.pop();
-        if (d > dist[v]) continue;
-        if (v != source) reached.push_back({v, d});
-        for (int i = s.vertex_edge_offset[v]; i < s.vertex_edge_offset[v + 1]; ++i) {
-          const int e = s.vertex_edges[i];
-          const int w = s.other_vertex(e, v);
-          if (closed(e, w, -1) || face_region[s.edge_faces[e][0]] != region ||
-              face_region[s.edge_faces[e][1]] != region)
-            continue;
-          const double nd = d + edge_length[e];
-          if (nd < dist[w]) {
-            if (std::isinf(dist[w])) touched.push_back(w);
-            dist[w] = nd;
-            pq.push({nd, w});
-          }
-        }
-      }
-      for (int v : touched) dist[v] = std::numeric_limits<double>::infinity();
-      touched.clear();
-    };
     auto split_at_center = [&](const RegionShape& shape, int region) {
       const int n = static_cast<int>(shape.corner_pos.size());
       std::vector<std::pair<int, double>> reached;
@@ -955,7 +929,7 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
         // Per interior vertex: (farthest target, sum, targets reaching it).
         std::map<int, std::array<double, 3>> score;
         for (int t : targets) {
-          distances_from(t, region, reached);
+          search.run(t, -1, interior_step(-1, region), std::numeric_limits<size_t>::max(), &reached);
           for (const auto& [v, d] : reached) {
             auto& sc = score[v];
             sc[0] = std::max(sc[0], d), sc[1] += d, sc[2] += 1;

@@ -64,12 +64,6 @@ Square make_square() {
   return sq;
 }
 
-std::vector<double> cc_of(const WaveResult& w) {
-  std::vector<double> F(w.f.size());
-  for (size_t v = 0; v < F.size(); ++v) F[v] = w.f[v][0];
-  return F;
-}
-
 TEST(NodeStars, SplitsEveryExtremumStarAndKeepsTheComplex) {
   Square sq = make_square();
   const size_t nv = sq.surface.mesh.n_vertices(), ne = sq.surface.mesh.n_edges(), nf = sq.surface.mesh.n_faces();

@@ -59,6 +59,37 @@ inline WaveResult wave_from(const TriMesh& mesh, const std::function<Eigen::Vect
   return w;
 }
 
+// The wave's cc per vertex (the F of the complex).
+inline std::vector<double> cc_of(const WaveResult& w) {
+  std::vector<double> F(w.f.size());
+  for (size_t v = 0; v < F.size(); ++v) F[v] = w.f[v][0];
+  return F;
+}
+
+// A random low-frequency wave (16 cosine modes of the torus parameters,
+// amplitudes falling with frequency) on a jittered torus, both from `seed`:
+// searching seeds finds complexes with a given defect.
+struct RandomTorusWave {
+  ParamMesh torus;
+  WaveResult wave;
+};
+inline RandomTorusWave random_torus_wave(int n_major, int n_minor, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  RandomTorusWave r{make_param_torus(n_major, n_minor, 0.2, seed), {}};
+  double amplitude[4][4], phase[4][4];
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) amplitude[i][j] = U(rng) / (1 + i + j), phase[i][j] = 3 * U(rng);
+  const auto& param = r.torus.param;
+  r.wave = wave_from(r.torus.mesh, [&](int v) {
+    double f = 0;
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j) f += amplitude[i][j] * std::cos(i * param[v][0] + j * param[v][1] + phase[i][j]);
+    return Eigen::Vector4d(f, 0, 0, 0);
+  });
+  return r;
+}
+
 // The standing wave (cc, cs, sc, ss) of phases theta, phi.
 inline Eigen::Vector4d standing(double theta, double phi) {
   return {std::cos(theta) * std::cos(phi), std::cos(theta) * std::sin(phi),

@@ -223,11 +223,7 @@ TEST(QuasiDual, MonkeySaddleSplitsIntoTwoQuads) {
     return f;
   });
   std::vector<int> kind;
-  PlCriticalCounts pl = classify_pl_critical_points(s.mesh, [&] {
-    std::vector<double> F(w.f.size());
-    for (size_t v = 0; v < F.size(); ++v) F[v] = w.f[v][0];
-    return F;
-  }(), &kind);
+  PlCriticalCounts pl = classify_pl_critical_points(s.mesh, cc_of(w), &kind);
   EXPECT_EQ(pl.saddles, 1);
   EXPECT_EQ(pl.saddle_multiplicity, 2);
   EXPECT_EQ(kind[0], 3);  // multiplicity 2 at the centre
@@ -253,19 +249,9 @@ TEST(QuasiDual, MonkeySaddleSplitsIntoTwoQuads) {
 // diagonals leaves every region a valid chart.
 TEST(QuasiDual, DigonBetweenTwoDiagonalsIsMerged) {
   const unsigned seed = 114;
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> U(-1.0, 1.0);
-  ParamMesh pm = make_param_torus(24, 12, 0.2, seed);
-  double amplitude[4][4], phase[4][4];
-  for (int i = 0; i < 4; ++i)
-    for (int j = 0; j < 4; ++j) amplitude[i][j] = U(rng) / (1 + i + j), phase[i][j] = 3 * U(rng);
-  WaveResult w = wave_from(pm.mesh, [&](int v) {
-    double f = 0;
-    for (int i = 0; i < 4; ++i)
-      for (int j = 0; j < 4; ++j) f += amplitude[i][j] * std::cos(i * pm.param[v][0] + j * pm.param[v][1] + phase[i][j]);
-    return Eigen::Vector4d(f, 0, 0, 0);
-  });
-  Surface s = surface_as_is(pm.mesh);
+  const RandomTorusWave r = random_torus_wave(24, 12, seed);
+  const WaveResult& w = r.wave;
+  Surface s = surface_as_is(r.torus.mesh);
   MscOptions options;
   options.persistence = 0;
   const QuasiDualComplex q = build_quasi_dual(s, FieldResult{}, w, options, quiet_context());
@@ -282,19 +268,9 @@ TEST(QuasiDual, DigonBetweenTwoDiagonalsIsMerged) {
 // invalid.
 TEST(QuasiDual, HexagonWithoutDiagonalSplitsAtANewNode) {
   const unsigned seed = 62;
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> U(-1.0, 1.0);
-  ParamMesh pm = make_param_torus(12, 6, 0.2, seed);
-  double amplitude[4][4], phase[4][4];
-  for (int i = 0; i < 4; ++i)
-    for (int j = 0; j < 4; ++j) amplitude[i][j] = U(rng) / (1 + i + j), phase[i][j] = 3 * U(rng);
-  WaveResult w = wave_from(pm.mesh, [&](int v) {
-    double f = 0;
-    for (int i = 0; i < 4; ++i)
-      for (int j = 0; j < 4; ++j) f += amplitude[i][j] * std::cos(i * pm.param[v][0] + j * pm.param[v][1] + phase[i][j]);
-    return Eigen::Vector4d(f, 0, 0, 0);
-  });
-  Surface s = surface_as_is(pm.mesh);
+  const RandomTorusWave r = random_torus_wave(12, 6, seed);
+  const WaveResult& w = r.wave;
+  Surface s = surface_as_is(r.torus.mesh);
   MscOptions options;
   options.persistence = 0;
   const QuasiDualComplex q = build_quasi_dual(s, FieldResult{}, w, options, quiet_context());
@@ -307,11 +283,7 @@ TEST(QuasiDual, HexagonWithoutDiagonalSplitsAtANewNode) {
   for (const Chart& c : q.charts)
     for (int n : c.corners) ++charts_at[n];
   std::vector<int> kind;
-  classify_pl_critical_points(s.mesh, [&] {
-    std::vector<double> F(w.f.size());
-    for (size_t v = 0; v < F.size(); ++v) F[v] = w.f[v][0];
-    return F;
-  }(), &kind);
+  classify_pl_critical_points(s.mesh, cc_of(w), &kind);
   int centres = 0;
   for (size_t n = 0; n < q.nodes.size(); ++n)
     if (kind[q.nodes[n].vertex] != -1 && kind[q.nodes[n].vertex] != 1) {
