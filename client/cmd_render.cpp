@@ -3,6 +3,7 @@
 // or, with --dump DIR, the wave on the input with its extrema and the
 // quasi-dual edges.
 #include <iostream>
+#include <sstream>
 
 #include "client/cli.h"
 #include "client/mesh_flags.h"
@@ -33,6 +34,17 @@ QuadMesh polygon_mesh(const PolygonSoup& soup, size_t& refused) {
   return m;
 }
 
+// "X,Y,Z" -> a point; UsageError naming the flag otherwise.
+Eigen::Vector3d parse_point(const std::string& text) {
+  Eigen::Vector3d p;
+  std::istringstream in(text);
+  char c1 = 0, c2 = 0;
+  if (!(in >> p.x() >> c1 >> p.y() >> c2 >> p.z()) || c1 != ',' || c2 != ',' || !(in >> std::ws).eof() ||
+      !p.allFinite())
+    throw UsageError("render: --look-at must be three finite numbers X,Y,Z, got '" + text + "'");
+  return p;
+}
+
 int run_render(int argc, char** argv) {
   Args args("render", "render MESH -o PICTURE.png [options] | render --dump DIR -o PICTURE.png",
             "Draws a mesh into a PNG without a GPU or a display: flat-shaded faces, edges, and\n"
@@ -49,6 +61,8 @@ int run_render(int argc, char** argv) {
   args.option("up", "y", "the object's up axis: x, y or z");
   args.option("fov", "30", "vertical field of view in degrees; 0 = orthographic");
   args.option("zoom", "1", "magnification (> 1 moves closer)");
+  args.option("look-at", "", "X,Y,Z: the point the camera looks at (input units), e.g. a place a\n"
+              "failure or warning names; default the bounding-box centre");
   args.option("supersample", "2", "samples per pixel side, 1..4 (smooth edges)");
   args.flag("no-edges", "do not draw the edges");
   args.flag("no-singularities", "do not mark singular vertices");
@@ -73,6 +87,7 @@ int run_render(int argc, char** argv) {
   view.zoom = args.number("zoom");
   if (!(view.zoom > 0)) throw UsageError("render: --zoom must be positive");
   view.up = parse_up_axis(args.get("up"));
+  if (!args.get("look-at").empty()) view.look_at = parse_point(args.get("look-at"));
   PictureStyle style;
   style.draw_edges = !args.has("no-edges");
   style.mark_singularities = !args.has("no-singularities");

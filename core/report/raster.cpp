@@ -65,7 +65,7 @@ Camera make_camera(const Scene& scene, const View& view, int w, int h, double& r
   }
   for (const auto& m : scene.markers) grow(m.position);
   if (!lo.allFinite()) lo = hi = Eigen::Vector3d::Zero();
-  const Eigen::Vector3d center = 0.5 * (lo + hi);
+  const Eigen::Vector3d center = view.look_at.allFinite() ? view.look_at : Eigen::Vector3d(0.5 * (lo + hi));
   radius = std::max(0.5 * (hi - lo).norm(), 1e-12);
 
   // Up axis u, front axis f (the next axis), side s = u x f.

@@ -4,6 +4,7 @@
 // depth-tested lines and marker discs, supersampled for smooth edges.
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -46,6 +47,9 @@ struct View {
   UpAxis up = UpAxis::Y;
   double fov_deg = 30.0;  // vertical field of view; <= 0 = orthographic
   double zoom = 1.0;      // > 1 moves closer
+  // The point the camera looks at; NaN = the bounding-box centre. Zoom is
+  // still relative to the whole object, so a region can be looked at closely.
+  Eigen::Vector3d look_at = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
   double margin = 0.04;   // empty border, fraction of the smaller side
   int supersample = 2;    // rendered at this factor, box-filtered down
   Rgb background{255, 255, 255};

@@ -120,3 +120,20 @@ TEST(CliConvert, ExitCodes) {
   EXPECT_TRUE(has(h.out, "(default: exact)")) << h.out;
   EXPECT_TRUE(has(h.out, "(default: 14)"));
 }
+
+TEST(CliRender, LookAtFramesAPointAndRefusesBadPoints) {
+  const std::string in = kData + "/cube_quads.obj", a = tmp("render_a.png"), b = tmp("render_b.png");
+  ASSERT_EQ(run("render " + in + " -o " + a + " --width 80 --height 60").code, 0);
+  ASSERT_EQ(run("render " + in + " -o " + b + " --width 80 --height 60 --zoom 3 --look-at 1,1,1").code, 0);
+  auto bytes = [](const std::string& p) {
+    std::ifstream f(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+  };
+  EXPECT_NE(bytes(a), bytes(b));
+  const std::string err = tmp("render_err.txt");
+  for (const char* bad : {"1,2", "1,2,x", "1;2;3", "1,2,3,4", "nan,0,0"}) {
+    CliRun r = run("render " + in + " -o " + b + " --look-at '" + bad + "'", err);
+    EXPECT_EQ(r.code, 64) << bad;
+    EXPECT_TRUE(has(r.err, "--look-at")) << bad << ": " << r.err;
+  }
+}

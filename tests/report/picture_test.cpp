@@ -104,6 +104,35 @@ TEST(Picture, ViewsFromOppositeSidesDiffer) {
   EXPECT_NE(render_quad_mesh(grid, top).at(32, 32), top.background);
 }
 
+TEST(Picture, LookAtMovesTheCentreOfThePicture) {
+  // A 3 x 3 grid on [0,3]^2 seen from above, 4x closer than the whole view.
+  const QuadMesh grid = make_quad_grid(3, 3, 3.0, 3.0);
+  View view;
+  view.width = view.height = 64;
+  view.up = UpAxis::Z;
+  view.elevation_deg = 90;
+  view.fov_deg = 0;
+  view.zoom = 4;
+  const Image centred = render_quad_mesh(grid, view);
+  EXPECT_NE(centred.at(32, 32), view.background);
+  // Looking at the bounding-box centre is the default view.
+  view.look_at = Eigen::Vector3d(1.5, 1.5, 0);
+  EXPECT_EQ(render_quad_mesh(grid, view).rgb, centred.rgb);
+  // Looking at a point beside the grid: the centre of the picture is empty,
+  // and the grid's corner (0,0) is still in the picture.
+  view.look_at = Eigen::Vector3d(-0.4, -0.4, 0);
+  const Image beside = render_quad_mesh(grid, view);
+  EXPECT_EQ(beside.at(32, 32), view.background);
+  auto covered = [&](const Image& img) {
+    int n = 0;
+    for (int y = 0; y < 64; ++y)
+      for (int x = 0; x < 64; ++x) n += img.at(x, y) != view.background;
+    return n;
+  };
+  EXPECT_GT(covered(beside), 50);
+  EXPECT_LT(covered(beside), covered(centred) / 2);
+}
+
 TEST(Picture, RejectsBadSizes) {
   View v;
   v.width = 0;
