@@ -293,10 +293,7 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
       c /= std::max<size_t>(1, 3 * faces.size());
       c = surface.to_unit.to_input(c);
       const std::string kind = invalid_reason_kind(art.complex.invalid_reasons.front());
-      const char* cause = kind.rfind("not a disk", 0) == 0
-                              ? "a handle smaller than the quad size"
-                              : "a feature detail smaller than the quad size, or too few wave extrema there "
-                                "for 4-sided charts";
+      const std::string cause = invalid_region_cause(kind);
       std::ostringstream msg;
       msg << art.complex.invalid_regions.size() << " region(s) still give no valid quad chart after "
           << round << " repair round(s); the first is near (" << c.x() << ", " << c.y() << ", " << c.z()

@@ -331,6 +331,16 @@ std::string invalid_reason_kind(const std::string& reason) {
   return reason.substr(0, reason.find(" at vertex "));
 }
 
+std::string invalid_region_cause(const std::string& kind) {
+  if (kind.rfind("not a disk", 0) == 0) return "a handle smaller than the quad size";
+  // Both cut copies of one feature node are corners: the chart wraps round
+  // the end of a feature line that stops inside it.
+  if (kind == "a repeated corner")
+    return "the chart reaches both sides of one feature line, usually round the free end of a line that stops "
+           "inside it (a higher --feature-angle, or excluding that line's edges in --constraints, removes the line)";
+  return "a feature detail smaller than the quad size, or too few wave extrema there for 4-sided charts";
+}
+
 QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fields,
                                   const WaveResult& wave, const MscOptions& options,
                                   StageContext& ctx) {

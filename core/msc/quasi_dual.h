@@ -155,6 +155,10 @@ struct QuasiDualComplex {
 // (Euler characteristic 0)", ...
 std::string invalid_reason_kind(const std::string& reason);
 
+// What usually causes a failure of that kind, in the user's terms, for the
+// message that names the region.
+std::string invalid_region_cause(const std::string& kind);
+
 QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fields,
                                   const WaveResult& wave, const MscOptions& options,
                                   StageContext& ctx);

@@ -47,7 +47,8 @@ TEST(ChartRepair, RefinementPastTheGrowthCapFailsNamingTheRegions) {
   // The message says what is wrong with the first region, without the
   // refined mesh's vertex ids, which mean nothing to the user.
   const std::string kind = invalid_reason_kind(art.complex.invalid_reasons.front());
-  EXPECT_NE(what.find(" faces, " + kind + "): "), std::string::npos) << what << "\nexpected kind: " << kind;
+  EXPECT_NE(what.find(" faces, " + kind + "): " + invalid_region_cause(kind) + "; "), std::string::npos)
+      << what << "\nexpected kind: " << kind;
   EXPECT_EQ(kind.find(" at vertex "), std::string::npos) << kind;
 }
 
@@ -77,6 +78,15 @@ TEST(ChartRepair, ReasonKindsDropVertexIds) {
             "a side that is not one whole quasi-dual edge");
   EXPECT_EQ(invalid_reason_kind("6 corners instead of 4"), "6 corners instead of 4");
   EXPECT_EQ(invalid_reason_kind("not a disk (Euler characteristic 0)"), "not a disk (Euler characteristic 0)");
+}
+
+TEST(ChartRepair, EachReasonKindNamesItsUsualCause) {
+  EXPECT_EQ(invalid_region_cause("not a disk (Euler characteristic 0)"), "a handle smaller than the quad size");
+  const std::string repeated = invalid_region_cause("a repeated corner");
+  EXPECT_NE(repeated.find("free end"), std::string::npos) << repeated;
+  EXPECT_NE(repeated.find("--feature-angle"), std::string::npos) << repeated;
+  for (const char* kind : {"6 corners instead of 4", "2 corners instead of 4", "boundary pinched"})
+    EXPECT_NE(invalid_region_cause(kind).find("too few wave extrema"), std::string::npos) << kind;
 }
 
 }  // namespace
