@@ -232,6 +232,63 @@ FeatureExtrema feature_extrema(const TriMesh& mesh, const std::vector<double>& F
   return out;
 }
 
+// MscOptions::trim_free_ends: uncuts, from every free end of a cut line,
+// the edges back to the first vertex that is an extremum of the 1D wave
+// along the line with |F| >= threshold, or a junction. Returns the number of
+// lines trimmed; adds the edges uncut to *uncut.
+int trim_free_ends(const TriMesh& mesh, const std::vector<double>& F, const FeatureExtrema& fx,
+                   const std::vector<uint8_t>& vertex_is_corner, double threshold,
+                   std::vector<uint8_t>& cut, int* uncut) {
+  const int nv = static_cast<int>(mesh.n_vertices());
+  std::vector<std::vector<int>> cut_edges(nv);
+  for (auto eh : mesh.edges()) {
+    if (eh.is_boundary() || !cut[eh.idx()]) continue;
+    cut_edges[eh.v0().idx()].push_back(eh.idx());
+    cut_edges[eh.v1().idx()].push_back(eh.idx());
+  }
+  auto boundary_vertex = [&](int v) { return mesh.is_boundary(mesh.vertex_handle(v)); };
+  auto junction = [&](int v) {
+    return cut_edges[v].size() != 2 || boundary_vertex(v) ||
+           (v < static_cast<int>(vertex_is_corner.size()) && vertex_is_corner[v]);
+  };
+  auto other = [&](int e, int v) {
+    const auto eh = mesh.edge_handle(e);
+    const int a = mesh.to_vertex_handle(mesh.halfedge_handle(eh, 0)).idx();
+    return a == v ? mesh.from_vertex_handle(mesh.halfedge_handle(eh, 0)).idx() : a;
+  };
+  int trimmed = 0;
+  std::vector<int> path;
+  for (int tip = 0; tip < nv; ++tip) {
+    if (cut_edges[tip].size() != 1 || boundary_vertex(tip)) continue;
+    {
+      // A line free at both ends is left whole: trimmed at both, it would
+      // float inside a chart.
+      int v = tip, e = cut_edges[tip][0];
+      for (;;) {
+        v = other(e, v);
+        if (junction(v)) break;
+        e = cut_edges[v][0] == e ? cut_edges[v][1] : cut_edges[v][0];
+      }
+      if (cut_edges[v].size() == 1 && !boundary_vertex(v)) continue;
+    }
+    path.clear();
+    int v = tip, e = cut_edges[tip][0];
+    for (;;) {
+      path.push_back(e);
+      v = other(e, v);
+      if (v == tip) break;  // cannot happen: the tip has one cut edge
+      if (junction(v) || (fx.node[v] != 0 && std::abs(F[v]) >= threshold)) break;
+      const int next = cut_edges[v][0] == e ? cut_edges[v][1] : cut_edges[v][0];
+      e = next;
+    }
+    if (v == tip) continue;
+    for (int pe : path) cut[pe] = 0;
+    *uncut += static_cast<int>(path.size());
+    ++trimmed;
+  }
+  return trimmed;
+}
+
 struct Cell {
   int min_vertex = -1;  // cut vertex
   int max_face = -1;
@@ -373,8 +430,19 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
   out.pl_counts = classify_pl_critical_points(mesh, F);
 
   // 1-2. Cut surface and feature extrema.
-  const CutSurface s = build_cut_surface(mesh, feat.edge_is_feature);
-  const FeatureExtrema fx = feature_extrema(mesh, F, feat.edge_is_feature, feat.vertex_is_corner, options);
+  std::vector<uint8_t> cut = feat.edge_is_feature;
+  FeatureExtrema fx = feature_extrema(mesh, F, cut, feat.vertex_is_corner, options);
+  if (options.trim_free_ends && !cut.empty()) {
+    out.trimmed_free_ends =
+        trim_free_ends(mesh, F, fx, feat.vertex_is_corner, options.sanity_threshold, cut, &out.trimmed_edges);
+    if (out.trimmed_free_ends > 0) {
+      fx = feature_extrema(mesh, F, cut, feat.vertex_is_corner, options);
+      ctx.log().info("msc: {} feature lines end inside the surface; {} edges from their free ends back to a node "
+                     "of the wave are not cut",
+                     out.trimmed_free_ends, out.trimmed_edges);
+    }
+  }
+  const CutSurface s = build_cut_surface(mesh, cut);
   const int ns = s.n_vertices();
   const int ne = s.n_edges();
   std::vector<double> value(ns);

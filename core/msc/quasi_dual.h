@@ -58,6 +58,15 @@ struct MscOptions {
   // tried, at most this many.
   int max_center_split_valence = 4;
   int center_split_candidates = 8;
+  // A feature line that stops inside the surface (a free end) is a node of
+  // the cut where it stops, whatever the wave does there: the cut turns
+  // back. Off the wave's grid, that node is a chart corner no side leaves
+  // straight on (180-degree corners, doublets in the quads) or a slit into
+  // a chart (a chart touching both sides of one feature node). With this
+  // on, the line's last stretch, from the free end back to its nearest
+  // extremum of the wave that passes the sanity filter (or its junction), is
+  // not cut: the line ends at a node of the wave's grid.
+  bool trim_free_ends = true;
 };
 
 enum class CriticalKind { Minimum, Saddle, Maximum };
@@ -147,6 +156,8 @@ struct QuasiDualComplex {
   int split_diagonals = 0;        // diagonals added to split 2m-gons into quads
   int merged_digons = 0;          // 2-corner regions merged by dropping a diagonal side
   int center_splits = 0;          // 2m-gons split into m quads at a new node inside
+  int trimmed_free_ends = 0;      // feature lines cut back to a node of the wave
+  int trimmed_edges = 0;          // feature edges left uncut by that
   std::vector<Separatrix> separatrices;
 };
 

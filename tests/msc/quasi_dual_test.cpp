@@ -193,6 +193,60 @@ TEST(QuasiDual, InteriorFeatureLineIsSharedByBothSides) {
   EXPECT_EQ(on_line, 8);
 }
 
+// The same square with the feature line x = 0.4 stopping inside, at
+// y = 0.5625, halfway between the wave's extrema y = 0.5 and 0.625 along it.
+// The free end is cut back to y = 0.5, a node of the wave, and the complex
+// is the wave's 5 x 8 grid; cut up to its end, the chart the line stops in
+// has the line's last node twice as a corner.
+TEST(QuasiDual, AFeatureLineStoppingOffTheGridIsCutBackToANodeOfTheWave) {
+  const double mu = 0.2, eta = 0.125, tip_y = 0.5625;
+  TriMesh mesh = make_grid(40, 64, 1.0, 1.0, true);
+  Surface s = surface_as_is(mesh);
+  FieldResult fr = boundary_features(s.mesh);
+  for (auto eh : s.mesh.edges()) {
+    const auto a = s.mesh.point(s.mesh.to_vertex_handle(s.mesh.halfedge_handle(eh, 0)));
+    const auto b = s.mesh.point(s.mesh.to_vertex_handle(s.mesh.halfedge_handle(eh, 1)));
+    if (std::abs(a[0] - 0.4) < 1e-9 && std::abs(b[0] - 0.4) < 1e-9 && std::max(a[1], b[1]) < tip_y + 1e-9)
+      fr.features.edge_is_feature[eh.idx()] = 1;
+  }
+  int tip = -1;
+  for (auto v : s.mesh.vertices()) {
+    const auto p = s.mesh.point(v);
+    if (std::abs(p[0] - 0.4) < 1e-9 && std::abs(p[1] - tip_y) < 1e-9) tip = v.idx();
+  }
+  ASSERT_GE(tip, 0);
+  WaveResult w = wave_from(s.mesh, [&](int v) {
+    const auto p = s.mesh.point(s.mesh.vertex_handle(v));
+    return standing(kPi * p[0] / mu, kPi * p[1] / eta);
+  });
+  auto tip_is_node = [&](const QuasiDualComplex& q) {
+    return std::any_of(q.nodes.begin(), q.nodes.end(), [&](const QuasiDualNode& n) { return n.vertex == tip; });
+  };
+
+  QuasiDualComplex q = build_quasi_dual(s, fr, w, MscOptions{}, quiet_context());
+  expect_consistent(s.mesh, q);
+  EXPECT_EQ(q.trimmed_free_ends, 1);
+  EXPECT_EQ(q.trimmed_edges, 4);  // y = 0.5 .. 0.5625 in steps of 1/64
+  EXPECT_FALSE(tip_is_node(q));
+  EXPECT_TRUE(q.invalid_regions.empty()) << (q.invalid_reasons.empty() ? "" : q.invalid_reasons[0]);
+  EXPECT_EQ(q.charts.size(), 40u);
+  int on_line = 0;
+  for (const QuasiDualEdge& e : q.edges) {
+    const auto p = s.mesh.point(s.mesh.vertex_handle(e.vertices[1]));
+    if (e.on_feature && std::abs(p[0] - 0.4) < 1e-9) ++on_line;
+  }
+  EXPECT_EQ(on_line, 4);  // y = 0 .. 0.5: four sides of charts along the line
+
+  MscOptions keep;
+  keep.trim_free_ends = false;
+  QuasiDualComplex uncut = build_quasi_dual(s, fr, w, keep, quiet_context());
+  EXPECT_EQ(uncut.trimmed_free_ends, 0);
+  // The chart beyond the end wraps round it and meets both sides of the
+  // line's last node.
+  ASSERT_FALSE(uncut.invalid_regions.empty());
+  EXPECT_EQ(invalid_reason_kind(uncut.invalid_reasons.front()), "a repeated corner");
+}
+
 // A polar disk: centre, rings of n_around vertices.
 TriMesh make_polar_disk(int rings, int n_around) {
   std::vector<Eigen::Vector3d> pts{Eigen::Vector3d::Zero()};
