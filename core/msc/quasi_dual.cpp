@@ -54,13 +54,15 @@ void unite(std::vector<int>& parent, int a, int b) {
 // (feature valence != 2, or corners), or closed loops.
 struct Chain {
   std::vector<int> vertices;  // mesh vertices; open chains start and end at junctions
+  std::vector<int> edges;     // mesh edges, edges[i] from vertices[i] to the next
   bool closed = false;
 };
 
 struct FeatureExtrema {
   std::vector<double> value;    // per mesh vertex: F, modified along the cuts
   std::vector<int8_t> node;     // per mesh vertex: +1 max, -1 min on a cut, 0 otherwise
-  int chains = 0;
+  std::vector<uint8_t> free_end;  // per mesh vertex: one cut edge (a line stops there)
+  std::vector<Chain> chains;
   int cancelled_1d = 0;
 };
 
@@ -92,6 +94,8 @@ FeatureExtrema feature_extrema(const TriMesh& mesh, const std::vector<double>& F
     const bool corner = v < static_cast<int>(vertex_is_corner.size()) && vertex_is_corner[v];
     junction[v] = d > 0 && (d != 2 || corner);
   }
+  out.free_end.assign(nv, 0);
+  for (int v = 0; v < nv; ++v) out.free_end[v] = cut_edges[v].size() == 1;
   auto less = [&](int a, int b) { return F[a] != F[b] ? F[a] < F[b] : a < b; };
   auto ring_extreme = [&](int v, bool max) {
     double r = F[v];
@@ -117,7 +121,7 @@ FeatureExtrema feature_extrema(const TriMesh& mesh, const std::vector<double>& F
   }
 
   // Walk the chains.
-  std::vector<Chain> chains;
+  std::vector<Chain>& chains = out.chains;
   std::vector<uint8_t> used(mesh.n_edges(), 0);
   auto walk = [&](int start, int e0) {
     Chain c;
@@ -125,6 +129,7 @@ FeatureExtrema feature_extrema(const TriMesh& mesh, const std::vector<double>& F
     int v = start, e = e0;
     for (;;) {
       used[e] = 1;
+      c.edges.push_back(e);
       v = other(e, v);
       if (v == start) {
         c.closed = !junction[start];
@@ -148,7 +153,6 @@ FeatureExtrema feature_extrema(const TriMesh& mesh, const std::vector<double>& F
   for (int v = 0; v < nv; ++v)
     for (int e : cut_edges[v])
       if (!used[e]) walk(v, e);
-  out.chains = static_cast<int>(chains.size());
 
   for (const Chain& c : chains) {
     const std::vector<int>& p = c.vertices;
@@ -232,58 +236,26 @@ FeatureExtrema feature_extrema(const TriMesh& mesh, const std::vector<double>& F
   return out;
 }
 
-// MscOptions::trim_free_ends: uncuts, from every free end of a cut line,
-// the edges back to the first vertex that is an extremum of the 1D wave
-// along the line with |F| >= threshold, or a junction. Returns the number of
-// lines trimmed; adds the edges uncut to *uncut.
-int trim_free_ends(const TriMesh& mesh, const std::vector<double>& F, const FeatureExtrema& fx,
-                   const std::vector<uint8_t>& vertex_is_corner, double threshold,
+// MscOptions::trim_free_ends: uncuts, from the free end of every line that
+// has one, the edges back to the first vertex that is an extremum of the 1D
+// wave along the line with |F| >= threshold, or to its junction. A line free
+// at both ends is left whole: trimmed at both, it would float inside a
+// chart. Returns the number of lines trimmed; adds the edges uncut to *uncut.
+int trim_free_ends(const std::vector<double>& F, const FeatureExtrema& fx, double threshold,
                    std::vector<uint8_t>& cut, int* uncut) {
-  const int nv = static_cast<int>(mesh.n_vertices());
-  std::vector<std::vector<int>> cut_edges(nv);
-  for (auto eh : mesh.edges()) {
-    if (eh.is_boundary() || !cut[eh.idx()]) continue;
-    cut_edges[eh.v0().idx()].push_back(eh.idx());
-    cut_edges[eh.v1().idx()].push_back(eh.idx());
-  }
-  auto boundary_vertex = [&](int v) { return mesh.is_boundary(mesh.vertex_handle(v)); };
-  auto junction = [&](int v) {
-    return cut_edges[v].size() != 2 || boundary_vertex(v) ||
-           (v < static_cast<int>(vertex_is_corner.size()) && vertex_is_corner[v]);
-  };
-  auto other = [&](int e, int v) {
-    const auto eh = mesh.edge_handle(e);
-    const int a = mesh.to_vertex_handle(mesh.halfedge_handle(eh, 0)).idx();
-    return a == v ? mesh.from_vertex_handle(mesh.halfedge_handle(eh, 0)).idx() : a;
-  };
   int trimmed = 0;
-  std::vector<int> path;
-  for (int tip = 0; tip < nv; ++tip) {
-    if (cut_edges[tip].size() != 1 || boundary_vertex(tip)) continue;
-    {
-      // A line free at both ends is left whole: trimmed at both, it would
-      // float inside a chart.
-      int v = tip, e = cut_edges[tip][0];
-      for (;;) {
-        v = other(e, v);
-        if (junction(v)) break;
-        e = cut_edges[v][0] == e ? cut_edges[v][1] : cut_edges[v][0];
-      }
-      if (cut_edges[v].size() == 1 && !boundary_vertex(v)) continue;
+  for (const Chain& c : fx.chains) {
+    if (c.closed) continue;
+    const int n = static_cast<int>(c.vertices.size());
+    const bool from_first = fx.free_end[c.vertices[0]] != 0;
+    if (from_first == (fx.free_end[c.vertices[n - 1]] != 0)) continue;
+    for (int k = 1; k < n; ++k) {
+      const int i = from_first ? k : n - 1 - k;
+      cut[c.edges[from_first ? k - 1 : i]] = 0;
+      ++*uncut;
+      const int v = c.vertices[i];
+      if (fx.node[v] != 0 && std::abs(F[v]) >= threshold) break;
     }
-    path.clear();
-    int v = tip, e = cut_edges[tip][0];
-    for (;;) {
-      path.push_back(e);
-      v = other(e, v);
-      if (v == tip) break;  // cannot happen: the tip has one cut edge
-      if (junction(v) || (fx.node[v] != 0 && std::abs(F[v]) >= threshold)) break;
-      const int next = cut_edges[v][0] == e ? cut_edges[v][1] : cut_edges[v][0];
-      e = next;
-    }
-    if (v == tip) continue;
-    for (int pe : path) cut[pe] = 0;
-    *uncut += static_cast<int>(path.size());
     ++trimmed;
   }
   return trimmed;
@@ -434,7 +406,7 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
   FeatureExtrema fx = feature_extrema(mesh, F, cut, feat.vertex_is_corner, options);
   if (options.trim_free_ends && !cut.empty()) {
     out.trimmed_free_ends =
-        trim_free_ends(mesh, F, fx, feat.vertex_is_corner, options.sanity_threshold, cut, &out.trimmed_edges);
+        trim_free_ends(F, fx, options.sanity_threshold, cut, &out.trimmed_edges);
     if (out.trimmed_free_ends > 0) {
       fx = feature_extrema(mesh, F, cut, feat.vertex_is_corner, options);
       ctx.log().info("msc: {} feature lines end inside the surface; {} edges from their free ends back to a node "

@@ -156,23 +156,36 @@ TEST(QuasiDual, SquareWithBoundaryFeatures) {
   }
 }
 
-// A feature line through the middle of the square (the line x = 0.4, an
-// extremum line of the wave): both sides see the same nodes and share the
-// sides along it.
-TEST(QuasiDual, InteriorFeatureLineIsSharedByBothSides) {
+// The unit square on a 40 x 64 grid with the paper's wave (mu 0.2, eta
+// 0.125); its boundary and the line x = 0.4 (an extremum line of the wave)
+// from y = 0 up to line_end are features.
+struct SquareWithLine {
+  Surface s;
+  FieldResult fr;
+  WaveResult w;
+};
+SquareWithLine square_with_line(double line_end) {
   const double mu = 0.2, eta = 0.125;
-  TriMesh mesh = make_grid(40, 64, 1.0, 1.0, true);
-  Surface s = surface_as_is(mesh);
-  FieldResult fr = boundary_features(s.mesh);
-  for (auto eh : s.mesh.edges()) {
-    const auto a = s.mesh.point(s.mesh.to_vertex_handle(s.mesh.halfedge_handle(eh, 0)));
-    const auto b = s.mesh.point(s.mesh.to_vertex_handle(s.mesh.halfedge_handle(eh, 1)));
-    if (std::abs(a[0] - 0.4) < 1e-9 && std::abs(b[0] - 0.4) < 1e-9) fr.features.edge_is_feature[eh.idx()] = 1;
+  SquareWithLine sq{surface_as_is(make_grid(40, 64, 1.0, 1.0, true)), {}, {}};
+  const TriMesh& m = sq.s.mesh;
+  sq.fr = boundary_features(m);
+  for (auto eh : m.edges()) {
+    const auto a = m.point(m.to_vertex_handle(m.halfedge_handle(eh, 0)));
+    const auto b = m.point(m.to_vertex_handle(m.halfedge_handle(eh, 1)));
+    if (std::abs(a[0] - 0.4) < 1e-9 && std::abs(b[0] - 0.4) < 1e-9 && std::max(a[1], b[1]) < line_end + 1e-9)
+      sq.fr.features.edge_is_feature[eh.idx()] = 1;
   }
-  WaveResult w = wave_from(s.mesh, [&](int v) {
-    const auto p = s.mesh.point(s.mesh.vertex_handle(v));
+  sq.w = wave_from(m, [&](int v) {
+    const auto p = m.point(m.vertex_handle(v));
     return standing(kPi * p[0] / mu, kPi * p[1] / eta);
   });
+  return sq;
+}
+
+// A feature line through the middle of the square: both sides see the same
+// nodes and share the sides along it.
+TEST(QuasiDual, InteriorFeatureLineIsSharedByBothSides) {
+  auto [s, fr, w] = square_with_line(1.0);
   QuasiDualComplex q = build_quasi_dual(s, fr, w, MscOptions{}, quiet_context());
   expect_consistent(s.mesh, q);
   EXPECT_TRUE(q.invalid_regions.empty()) << (q.invalid_reasons.empty() ? "" : q.invalid_reasons[0]);
@@ -199,26 +212,14 @@ TEST(QuasiDual, InteriorFeatureLineIsSharedByBothSides) {
 // is the wave's 5 x 8 grid; cut up to its end, the chart the line stops in
 // has the line's last node twice as a corner.
 TEST(QuasiDual, AFeatureLineStoppingOffTheGridIsCutBackToANodeOfTheWave) {
-  const double mu = 0.2, eta = 0.125, tip_y = 0.5625;
-  TriMesh mesh = make_grid(40, 64, 1.0, 1.0, true);
-  Surface s = surface_as_is(mesh);
-  FieldResult fr = boundary_features(s.mesh);
-  for (auto eh : s.mesh.edges()) {
-    const auto a = s.mesh.point(s.mesh.to_vertex_handle(s.mesh.halfedge_handle(eh, 0)));
-    const auto b = s.mesh.point(s.mesh.to_vertex_handle(s.mesh.halfedge_handle(eh, 1)));
-    if (std::abs(a[0] - 0.4) < 1e-9 && std::abs(b[0] - 0.4) < 1e-9 && std::max(a[1], b[1]) < tip_y + 1e-9)
-      fr.features.edge_is_feature[eh.idx()] = 1;
-  }
+  const double tip_y = 0.5625;
+  auto [s, fr, w] = square_with_line(tip_y);
   int tip = -1;
   for (auto v : s.mesh.vertices()) {
     const auto p = s.mesh.point(v);
     if (std::abs(p[0] - 0.4) < 1e-9 && std::abs(p[1] - tip_y) < 1e-9) tip = v.idx();
   }
   ASSERT_GE(tip, 0);
-  WaveResult w = wave_from(s.mesh, [&](int v) {
-    const auto p = s.mesh.point(s.mesh.vertex_handle(v));
-    return standing(kPi * p[0] / mu, kPi * p[1] / eta);
-  });
   auto tip_is_node = [&](const QuasiDualComplex& q) {
     return std::any_of(q.nodes.begin(), q.nodes.end(), [&](const QuasiDualNode& n) { return n.vertex == tip; });
   };
