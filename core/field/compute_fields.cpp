@@ -79,10 +79,9 @@ FieldResult compute_fields(Surface& surface, const wavequad::v1::Constraints& co
   std::vector<uint8_t> forced_corner(m.n_vertices(), 0);
   for (int v : rc.features.forced_corners) forced_corner[v] = 1;
 
-  // Curvature and the alignment weight come from the mesh as given and are
-  // carried through refinement, so the field does not depend on it.
+  // The curvature comes from the mesh as given and is carried through
+  // refinement, so the field does not depend on it.
   std::vector<Eigen::Matrix3d> tensors = curvature_tensors(m, opt, r.features.edge_is_feature);
-  const double stiffness = cross_field_stiffness(m);
   const int max_rounds = opt.refine ? std::max(0, opt.max_refinement_rounds) : 0;
   double last_split_fraction = -1;  // of the edges, in the last refinement round
   for (int round = 0;; ++round) {
@@ -99,7 +98,7 @@ FieldResult compute_fields(Surface& surface, const wavequad::v1::Constraints& co
     ctx.progress(base + 0.2 * span, "cross field");
     auto strokes = stroke_targets(rc.strokes, surface, r.tangents, opt.stroke_max_distance);
     r.cross =
-        compute_cross_field(m, r.tangents, r.features, r.curvature, strokes, opt, ctx, stiffness);
+        compute_cross_field(m, r.tangents, r.features, r.curvature, strokes, opt, ctx);
     r.frames = compute_edge_frames(m, r.tangents, r.cross.vertex_angle, r.features);
     ctx.check_cancelled();
     ctx.progress(base + 0.5 * span, "size field");

@@ -49,17 +49,9 @@ std::vector<FieldSingularity> find_singularities(const TriMesh& m, const Tangent
   return out;
 }
 
-double cross_field_stiffness(const TriMesh& m) {
-  double sum = 0, area = 0;
-  for (auto e : m.edges()) sum += 2 * std::max(cot_weight(m, e), 1e-6);
-  for (double a : vertex_areas(m)) area += a;
-  return area > 0 ? sum / area : 1.0;
-}
-
 CrossField compute_cross_field(const TriMesh& m, const TangentSpaces& ts, const FeatureSet& fs,
                                const CurvatureField& k, const std::vector<DirectionTarget>& strokes,
-                               const FieldOptions& opt, StageContext& ctx,
-                               double alignment_stiffness) {
+                               const FieldOptions& opt, StageContext& ctx) {
   const int nv = static_cast<int>(m.n_vertices());
   CrossField cf;
   cf.vertex_angle.assign(nv, 0.0);
@@ -139,8 +131,8 @@ CrossField compute_cross_field(const TriMesh& m, const TangentSpaces& ts, const 
     if (free_index[v] >= 0) conf_area += area[v] * k.confidence[v];
   const bool have_curvature = sum_area > 0 && conf_area / sum_area >= opt.min_mean_curvature_confidence;
   if (have_curvature) {
-    const double lambda =
-        opt.curvature_alignment * (alignment_stiffness > 0 ? alignment_stiffness : mean_stiffness);
+    const double chart = std::min(opt.target_mu, opt.target_eta);
+    const double lambda = opt.curvature_alignment / (chart * chart);
     for (int v = 0; v < nv; ++v) {
       int fv = free_index[v];
       if (fv < 0) continue;

@@ -16,20 +16,15 @@ struct DirectionTarget {
   double weight = 1.0;  // relative; scaled by options.stroke_weight * max diag(A)
 };
 
-// The curvature fit weighs options.curvature_alignment * stiffness * area *
-// confidence per vertex. The cot Laplacian's energy does not change under
-// refinement but the mean stiffness grows as 1/h^2, so the refined rounds
-// pass the stiffness of the mesh before refinement (cross_field_stiffness);
-// 0 takes this mesh's.
+// The curvature fit weighs options.curvature_alignment / chart^2 * area *
+// confidence per vertex (chart = the smaller target chart size), against the
+// cot Laplacian's energy, which does not depend on the mesh's resolution: so
+// the field follows the curvature over distances of about a chart and is
+// smooth below, on a coarse input as on a fine one.
 CrossField compute_cross_field(const TriMesh& mesh, const TangentSpaces& tangents,
                                const FeatureSet& features, const CurvatureField& curvature,
                                const std::vector<DirectionTarget>& strokes,
-                               const FieldOptions& options, StageContext& ctx,
-                               double alignment_stiffness = 0);
-
-// Mean smoothness stiffness: the sum over vertices of their cot weights over
-// the total vertex area (about 4/h^2 on a regular mesh of edge length h).
-double cross_field_stiffness(const TriMesh& mesh);
+                               const FieldOptions& options, StageContext& ctx);
 
 // Face indices of the cross field psi (ALGORITHM.md §3.2), nonzero ones only.
 std::vector<FieldSingularity> find_singularities(const TriMesh& mesh, const TangentSpaces& tangents,

@@ -34,7 +34,14 @@ struct FieldOptions {
   // casting.off instead of 28, 9 on fixed_top.ply instead of 34, the same
   // fandisk.off mesh.
   double min_feature_chain_fraction = 1.0;
-  double curvature_alignment = 0.05;  // t: curvature fit weight relative to the smoothness
+  // t of (A + eps M) u = t M q (ALGORITHM.md §3.2) in units of 1/chart^2
+  // (chart = min(target_mu, target_eta)), so that the field's smoothing
+  // length is a fixed part of a chart whatever the input's resolution.
+  // Before it was t = 0.05 times the input's mean cot stiffness (~1/h^2):
+  // about 5-10 per chart^2 on fandisk, 3holes, eight and the decimated bunny
+  // at 2000 quads, but 68 on bunny_pmp, 107 on nefertiti and 229 on igea,
+  // whose fields followed curvature noise (bunny_pmp: 386 singularities).
+  double curvature_alignment = 5.0;
   // Mean confidence below which the curvature gives no direction and the
   // smoothest field (smallest eigenvector) is taken instead.
   double min_mean_curvature_confidence = 0.02;

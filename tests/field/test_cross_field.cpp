@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <complex>
+#include <cstdio>
 
 #include "core/field/cross_field.h"
 #include "core/field/field_constraints.h"
@@ -162,6 +163,37 @@ TEST(CrossField, GaugeOfEdgeFramesAndMatchings) {
     int side = s.mesh.halfedge_handle(e, 0) == h ? 0 : 1;
     EXPECT_EQ(moved.matching[e.idx()][side], mod4(r.frames.matching[e.idx()][side] + 1));
   }
+}
+
+
+// The curvature fit is weighted per chart, not per input edge: the same
+// bumpy ellipsoid meshed with 24^2 and 48^2 cells per cube face gives (about)
+// the same field. Weighted by the input's own stiffness (~1/h^2), the finer
+// mesh followed the bumps' curvature with 42 singularities against 8.
+TEST(CrossField, SingularitiesDoNotDependOnTheInputResolution) {
+  auto ellipsoid = [](int n) {
+    TriMesh m = make_sphere(n);
+    for (auto v : m.vertices()) {
+      auto p = m.point(v);
+      p[1] *= 0.8;
+      p[2] *= 0.6;
+      const double bump = 0.01 * std::sin(9 * p[0] + 1) * std::sin(11 * p[1] + 2) * std::sin(13 * p[2] + 3);
+      m.set_point(v, p * (1 + bump));
+    }
+    return make_surface(m);
+  };
+  FieldOptions opt;
+  opt.target_mu = opt.target_eta = 0.15;
+  std::vector<size_t> counts;
+  for (int n : {24, 48}) {
+    Surface s = ellipsoid(n);
+    FieldResult r = fields_of(s, opt);
+    EXPECT_DOUBLE_EQ(r.cross.index_sum(), 2.0);
+    counts.push_back(r.cross.singularities.size());
+    std::printf("bumpy ellipsoid n=%d: %zu vertices, %zu singularities\n", n, s.mesh.n_vertices(), counts.back());
+  }
+  EXPECT_LE(std::abs(double(counts[0]) - double(counts[1])), 4.0);
+  for (size_t c : counts) EXPECT_LE(c, 12u);
 }
 
 }  // namespace
