@@ -38,9 +38,10 @@ struct FieldOptions {
   // (chart = min(target_mu, target_eta)), so that the field's smoothing
   // length is a fixed part of a chart whatever the input's resolution.
   // Before it was t = 0.05 times the input's mean cot stiffness (~1/h^2):
-  // about 5-10 per chart^2 on fandisk, 3holes, eight and the decimated bunny
-  // at 2000 quads, but 68 on bunny_pmp, 107 on nefertiti and 229 on igea,
-  // whose fields followed curvature noise (bunny_pmp: 386 singularities).
+  // at 2000 quads, with the automatic subdivision, 8-10 per chart^2 on
+  // fandisk, 3holes, eight and the decimated bunny, 14-27 on igea,
+  // bunny_pmp, camelhead and nefertiti, whose fields followed curvature
+  // noise (bunny_pmp: 386 singularities, 224 now).
   double curvature_alignment = 5.0;
   // Mean confidence below which the curvature gives no direction and the
   // smoothest field (smallest eigenvector) is taken instead.

@@ -178,8 +178,7 @@ TEST(FieldRefinement, FandiskSingularitiesDoNotMultiplyUnderRefinement) {
 // 0.09, as at 2000 quads) that saves the rounds that split a few hundred
 // edges each, and leaves almost every edge within its bound: 2268 of 136K
 // edges (1.7 %) too long, 4 by more than 1.5 times, at 95 % of the
-// exhaustive refinement's vertices (the last rounds split a few thousand
-// edges each).
+// exhaustive refinement's vertices.
 TEST(FieldRefinement, FewSplitsEndTheRefinement) {
   const Surface input = prepare_surface(read_mesh(std::string(WAVEQUAD_SHARED_MESHES) + "/fandisk.off"));
   FieldOptions opt;

@@ -70,8 +70,8 @@ TEST(WaveMeshes, FandiskConstraintsHoldExactlyAndEnergyDecreases) {
               r.rank_energy, 100.0 * unit / p.num_vertices);
   // ALGORITHM.md §5 asks for more than 99 % on a wave sampled with 8 edges per
   // chart side; this unrefined input has fewer in places. 98.9 % since the
-  // curvature fit is weighted per chart (99.x % before, with a fit 2.5 times
-  // stronger here).
+  // curvature fit is weighted per chart (above 99 % before, when the fit was
+  // 2.5 times stronger here).
   EXPECT_GT(unit, 0.985 * p.num_vertices);
   EXPECT_LT(max_cc, 1.05);
 }
