@@ -359,6 +359,7 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
     t.figure("subdivision", s);
     t.figure("smoothing_moves", art.quads.smoothing.moves);
     t.figure("smoothing_refused", art.quads.smoothing.refused);
+    t.figure("untangle_moves", art.quads.smoothing.untangle_moves);
     t.done();
   }
   // 7. report: the quality figures of the output against the input and the

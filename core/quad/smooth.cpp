@@ -28,7 +28,7 @@ double corner_scaled_jacobian(const std::array<Vec3, 4>& p, int k, const Vec3& n
 
 QuadSmoothStats smooth_quads(QuadSmoothInput& in, const QuadSmoothOptions& options, StageContext& ctx) {
   QuadSmoothStats stats;
-  if (options.iterations <= 0) return stats;
+  if (options.iterations <= 0 && options.untangle_passes <= 0) return stats;
   const TriMesh& mesh = *in.mesh;
   std::vector<Vec3>& pts = *in.points;
   std::vector<int>& vface = *in.vertex_face;
@@ -81,6 +81,33 @@ QuadSmoothStats smooth_quads(QuadSmoothInput& in, const QuadSmoothOptions& optio
     return worst;
   };
 
+  // Where point v would go for `goal`: along its path, or onto the surface.
+  // Returns the face it lands on; -1 for a path without segments; -2 for no
+  // face near, or a face turned away from start_face (across a feature, or
+  // the other side of a thin wall).
+  auto project = [&](int v, const Vec3& goal, int start_face, Vec3& projected) {
+    const int path = path_of[v];
+    if (path >= 0) {
+      const auto& poly = in.paths[path].polyline;
+      double best = std::numeric_limits<double>::infinity();
+      int face = -1;
+      for (size_t s = 0; s + 1 < poly.size(); ++s) {
+        const Vec3 q = closest_point_on_segment(goal, poly[s], poly[s + 1]);
+        const double d = (q - goal).squaredNorm();
+        if (d < best) {
+          best = d;
+          projected = q;
+          face = in.paths[path].segment_faces[s];
+        }
+      }
+      return face;
+    }
+    const ClosestHit hit = tree.closest(goal, 1.01 * (goal - pts[v]).norm() + 1e-12);
+    if (hit.index < 0 || normals[hit.index].dot(normals[start_face]) < 0.5) return -2;
+    projected = hit.point;
+    return hit.index;
+  };
+
   for (int it = 0; it < options.iterations; ++it) {
     ctx.check_cancelled();
     long moved = 0;
@@ -122,27 +149,8 @@ QuadSmoothStats smooth_quads(QuadSmoothInput& in, const QuadSmoothOptions& optio
         for (double fraction : {1.0, 0.5, 0.25}) {
           const Vec3 goal = start + fraction * (targets[ti] - start);
           Vec3 projected;
-          int face = -1;
-          if (path >= 0) {
-            const auto& poly = in.paths[path].polyline;
-            double best = std::numeric_limits<double>::infinity();
-            for (size_t s = 0; s + 1 < poly.size(); ++s) {
-              const Vec3 q = closest_point_on_segment(goal, poly[s], poly[s + 1]);
-              const double d = (q - goal).squaredNorm();
-              if (d < best) {
-                best = d;
-                projected = q;
-                face = in.paths[path].segment_faces[s];
-              }
-            }
-          } else {
-            const ClosestHit hit = tree.closest(goal, 1.01 * (goal - start).norm() + 1e-12);
-            // A hit on a face turned away (across a feature, or the other side
-            // of a thin wall) is no move on this side of the surface.
-            if (hit.index < 0 || normals[hit.index].dot(normals[start_face]) < 0.5) continue;
-            projected = hit.point;
-            face = hit.index;
-          }
+          const int face = project(v, goal, start_face, projected);
+          if (face == -2) continue;
           if (face < 0 || (projected - start).squaredNorm() <= 1e-24) {
             settled = true;
             break;
@@ -165,6 +173,81 @@ QuadSmoothStats smooth_quads(QuadSmoothInput& in, const QuadSmoothOptions& optio
       ++moved;
     }
     stats.moves += moved;
+    if (moved == 0) break;
+  }
+
+  // Untangling: the points of quads still folded search around themselves
+  // (a pattern search in the tangent plane, shrinking steps) for the place
+  // that best raises the worst corner of their quads. The means above pull
+  // a fold between squeezed fans back where it was.
+  // A quad's worst corner against its own normal (the diagonals' cross
+  // product, as the report measures it): a quad bent over a crease is not
+  // folded, though its corners on one side are against the other side's
+  // surface normal.
+  const auto quad_worst = [&](int q) {
+    std::array<Vec3, 4> p;
+    for (int k = 0; k < 4; ++k) p[k] = pts[quads[q][k]];
+    const Vec3 own = (p[2] - p[0]).cross(p[3] - p[1]);
+    const double own_norm = own.norm();
+    if (!(own_norm > 0)) return -1.0;
+    double worst = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < 4; ++k) worst = std::min(worst, corner_scaled_jacobian(p, k, own / own_norm));
+    return worst;
+  };
+  // (fewer folded quads, then a better worst corner) around point v.
+  const auto score_of_point = [&](int v) {
+    std::pair<int, double> score{0, std::numeric_limits<double>::infinity()};
+    for (int q : incident[v]) {
+      const double worst = quad_worst(q);
+      score.first -= worst <= 0;
+      score.second = std::min(score.second, worst);
+    }
+    return score;
+  };
+  const auto quad_folded = [&](int q) { return quad_worst(q) <= 0; };
+  for (int pass = 0; pass < options.untangle_passes; ++pass) {
+    ctx.check_cancelled();
+    std::vector<int> points;
+    for (size_t q = 0; q < quads.size(); ++q)
+      if (quad_folded(static_cast<int>(q)))
+        for (int v : quads[q]) points.push_back(v);
+    std::sort(points.begin(), points.end());
+    points.erase(std::unique(points.begin(), points.end()), points.end());
+    long moved = 0;
+    for (int v : points) {
+      if (in.fixed[v] || neighbours[v].empty()) continue;
+      const Vec3 start = pts[v];
+      const int start_face = vface[v];
+      double reach = 0;
+      for (int k : neighbours[v]) reach += (pts[k] - start).norm();
+      reach /= static_cast<double>(neighbours[v].size());
+      const Vec3 nrm = normals[start_face];
+      const Vec3 u = (std::abs(nrm.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY()).cross(nrm).normalized();
+      const Vec3 w = nrm.cross(u);
+      std::pair<int, double> best = score_of_point(v);
+      Vec3 best_point = start;
+      int best_face = start_face;
+      for (double radius = 0.25 * reach; radius > 0.01 * reach; radius *= 0.5) {
+        for (int d = 0; d < options.untangle_directions; ++d) {
+          const double a = 2 * kPi * d / options.untangle_directions;
+          Vec3 projected;
+          const int face = project(v, best_point + radius * (std::cos(a) * u + std::sin(a) * w), start_face, projected);
+          if (face < 0) continue;
+          pts[v] = projected;
+          vface[v] = face;
+          const std::pair<int, double> score = score_of_point(v);
+          if (score > best) {
+            best = score;
+            best_point = projected;
+            best_face = face;
+          }
+        }
+        pts[v] = best_point;
+        vface[v] = best_face;
+      }
+      if (best_point != start) ++moved;
+    }
+    stats.untangle_moves += moved;
     if (moved == 0) break;
   }
   return stats;

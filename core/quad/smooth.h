@@ -10,7 +10,10 @@
 // it does not turn a corner of its quads below the quality it had or the
 // floor below. A vertex with a folded corner first tries the mean of the
 // points that would make each of its quads a parallelogram, and keeps only a
-// move that raises its worst corner.
+// move that raises its worst corner. The points of quads still folded after
+// that search around themselves for fewer folded quads, then a better worst
+// corner (fandisk at 2000 quads: 17 -> 10 folded, 3holes 11 -> 8). Most
+// that stay have a 180-degree chart corner, which no move of the grid opens.
 #include <array>
 #include <cstdint>
 #include <vector>
@@ -26,6 +29,10 @@ struct QuadSmoothOptions {
   int iterations = 10;  // 0 = off
   // A move may lower its quads' worst scaled Jacobian, but not below this.
   double min_scaled_jacobian = 0.2;
+  // Passes of untangling after the smoothing: the points of folded quads
+  // search this many directions around them for a better worst corner.
+  int untangle_passes = 10;
+  int untangle_directions = 12;
 };
 
 // A feature or boundary side: its points slide along its polyline.
@@ -48,6 +55,7 @@ struct QuadSmoothInput {
 
 struct QuadSmoothStats {
   long moves = 0, refused = 0;
+  long untangle_moves = 0;  // moves of points of folded quads after the smoothing
 };
 
 QuadSmoothStats smooth_quads(QuadSmoothInput& in, const QuadSmoothOptions& options, StageContext& ctx);

@@ -185,6 +185,38 @@ TEST(QuadSmooth, FoldThatTheNeighbourMeanKeepsUnfolds) {
   EXPECT_NEAR(points[0].z(), 0, 1e-12);
 }
 
+// The untangling alone (no smoothing iterations): a point pushed past its
+// diagonal neighbour folds its four quads; the pattern search around it
+// unfolds them, and points of quads that were never folded stay.
+TEST(QuadSmooth, UntanglingUnfoldsAndLeavesTheRestAlone) {
+  GridCase g(6, 6);
+  g.points[g.id(2, 2)] = Vec3(0.55, 0.55, 0);  // past (3,3) at 0.5
+  auto worst_jacobian = [&] {
+    double w = 1;
+    for (const auto& q : g.quads)
+      for (int k = 0; k < 4; ++k) {
+        const Vec3 a = g.points[q[(k + 1) & 3]] - g.points[q[k]], b = g.points[q[(k + 3) & 3]] - g.points[q[k]];
+        w = std::min(w, a.cross(b).z() / (a.norm() * b.norm()));
+      }
+    return w;
+  };
+  ASSERT_LT(worst_jacobian(), 0.0);
+  const std::vector<Vec3> before = g.points;
+  StageContext ctx;
+  QuadSmoothOptions o;
+  o.iterations = 0;
+  o.untangle_passes = 0;
+  smooth_quads(g.input, o, ctx);
+  EXPECT_EQ(g.points, before);  // both off: the fold stays
+  o.untangle_passes = 10;
+  const QuadSmoothStats stats = smooth_quads(g.input, o, ctx);
+  EXPECT_GT(stats.untangle_moves, 0);
+  EXPECT_GT(worst_jacobian(), 0.0);
+  for (int j = 0; j <= 6; ++j)
+    for (int i = 0; i <= 6; ++i)
+      if (i > 4 || j > 4) EXPECT_EQ(g.points[g.id(i, j)], before[g.id(i, j)]) << i << "," << j;
+}
+
 TEST(QuadSmooth, ZeroIterationsMovesNothingAndMismatchedInputIsRefused) {
   GridCase g(4, 4);
   g.points[g.id(2, 2)] += Vec3(0.05, 0, 0);
@@ -192,6 +224,7 @@ TEST(QuadSmooth, ZeroIterationsMovesNothingAndMismatchedInputIsRefused) {
   StageContext ctx;
   QuadSmoothOptions off;
   off.iterations = 0;
+  off.untangle_passes = 0;
   smooth_quads(g.input, off, ctx);
   EXPECT_EQ(g.points, before);
   g.input.fixed.pop_back();
