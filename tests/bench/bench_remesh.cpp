@@ -1,6 +1,7 @@
 // End-to-end figures of issue "charts and quads": `remesh` in-process at a
 // quad-count target, one child process per mesh so each peak RSS is its own.
-// Prints wall time, peak RSS, quads, interior singularities, the share of
+// Prints wall time, peak RSS, quads, inverted quads (a corner with a scaled
+// Jacobian <= 0), interior singularities, the share of
 // quad corners within 90 +- 10 degrees and the Hausdorff distances.
 //
 //   bench_remesh [--quads N] [MESH ...]   (default: fandisk.off igea.ply at 5000)
@@ -35,8 +36,9 @@ int run_one(const std::string& file, int quads) {
     const auto& r = out.report;
     uint64_t interior = 0;
     for (const auto& v : r.singularities().interior_valences()) interior += v.count();
-    std::printf("%-28s %6d %8.2f %8.1f %7llu %6llu %7.1f %10.2e %10.2e\n", file.c_str(), quads, seconds,
+    std::printf("%-28s %6d %8.2f %8.1f %7llu %8llu %6llu %7.1f %10.2e %10.2e\n", file.c_str(), quads, seconds,
                 double(ru.ru_maxrss) / 1024.0, static_cast<unsigned long long>(r.quads().quads()),
+                static_cast<unsigned long long>(r.quads().inverted_quads()),
                 static_cast<unsigned long long>(interior), 100.0 * r.quads().share_within_10_of_90(),
                 r.distances().input_to_quads_max_relative(), r.distances().quads_to_input_max_relative());
     return 0;
@@ -61,8 +63,8 @@ int main(int argc, char** argv) {
     }
   }
   if (meshes.empty()) meshes = {"fandisk.off", "igea.ply"};
-  std::printf("%-28s %6s %8s %8s %7s %6s %7s %10s %10s\n", "mesh", "target", "wall_s", "peak_MiB", "quads",
-              "N_sp", "90+-10%", "in->out/d", "out->in/d");
+  std::printf("%-28s %6s %8s %8s %7s %8s %6s %7s %10s %10s\n", "mesh", "target", "wall_s", "peak_MiB", "quads",
+              "inverted", "N_sp", "90+-10%", "in->out/d", "out->in/d");
   std::fflush(stdout);
   int failures = 0;
   for (const auto& m : meshes) {
