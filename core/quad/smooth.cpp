@@ -9,6 +9,7 @@
 #include "core/common/errors.h"
 #include "core/field/geometry.h"
 #include "core/mesh/closest_point.h"
+#include "core/quad/scaled_jacobian.h"
 
 namespace wq {
 
@@ -177,24 +178,14 @@ QuadSmoothStats smooth_quads(QuadSmoothInput& in, const QuadSmoothOptions& optio
   }
 
   // Untangling: the points of quads still folded search around themselves
-  // (a pattern search in the tangent plane, shrinking steps) for the place
-  // that best raises the worst corner of their quads. The means above pull
-  // a fold between squeezed fans back where it was.
-  // A quad's worst corner against its own normal (the diagonals' cross
-  // product, as the report measures it): a quad bent over a crease is not
-  // folded, though its corners on one side are against the other side's
-  // surface normal.
+  // (a pattern search in the tangent plane, shrinking steps) for fewer folded
+  // quads, then a better worst corner. The means above pull a fold between
+  // squeezed fans back where it was. Folded is as the report counts it, by
+  // the quad's own normal: a quad bent over a crease is not folded, though
+  // its corners on one side are against the other side's surface normal.
   const auto quad_worst = [&](int q) {
-    std::array<Vec3, 4> p;
-    for (int k = 0; k < 4; ++k) p[k] = pts[quads[q][k]];
-    const Vec3 own = (p[2] - p[0]).cross(p[3] - p[1]);
-    const double own_norm = own.norm();
-    if (!(own_norm > 0)) return -1.0;
-    double worst = std::numeric_limits<double>::infinity();
-    for (int k = 0; k < 4; ++k) worst = std::min(worst, corner_scaled_jacobian(p, k, own / own_norm));
-    return worst;
+    return scaled_jacobian({pts[quads[q][0]], pts[quads[q][1]], pts[quads[q][2]], pts[quads[q][3]]}, -1.0);
   };
-  // (fewer folded quads, then a better worst corner) around point v.
   const auto score_of_point = [&](int v) {
     std::pair<int, double> score{0, std::numeric_limits<double>::infinity()};
     for (int q : incident[v]) {
@@ -204,12 +195,11 @@ QuadSmoothStats smooth_quads(QuadSmoothInput& in, const QuadSmoothOptions& optio
     }
     return score;
   };
-  const auto quad_folded = [&](int q) { return quad_worst(q) <= 0; };
   for (int pass = 0; pass < options.untangle_passes; ++pass) {
     ctx.check_cancelled();
     std::vector<int> points;
     for (size_t q = 0; q < quads.size(); ++q)
-      if (quad_folded(static_cast<int>(q)))
+      if (quad_worst(static_cast<int>(q)) <= 0)
         for (int v : quads[q]) points.push_back(v);
     std::sort(points.begin(), points.end());
     points.erase(std::unique(points.begin(), points.end()), points.end());

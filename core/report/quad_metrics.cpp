@@ -33,22 +33,6 @@ std::vector<double> corner_angles_deg(const std::vector<Eigen::Vector3d>& polygo
   return angles;
 }
 
-double scaled_jacobian(const std::array<Eigen::Vector3d, 4>& q) {
-  Eigen::Vector3d n = (q[2] - q[0]).cross(q[3] - q[1]);
-  const double nn = n.norm();
-  if (nn <= 0) return 0.0;
-  n /= nn;
-  double worst = 1.0;
-  for (int i = 0; i < 4; ++i) {
-    const Eigen::Vector3d e1 = q[(i + 1) % 4] - q[i];
-    const Eigen::Vector3d e2 = q[(i + 3) % 4] - q[i];
-    const double l = e1.norm() * e2.norm();
-    const double sj = l > 0 ? e1.cross(e2).dot(n) / l : 0.0;
-    worst = std::min(worst, sj);
-  }
-  return worst;
-}
-
 std::vector<SingularVertex> find_singularities(const QuadMesh& mesh) {
   std::vector<SingularVertex> out;
   for (auto v : mesh.vertices()) {

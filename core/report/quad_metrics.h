@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 
 #include "core/mesh/surface.h"
+#include "core/quad/scaled_jacobian.h"
 #include "wavequad/v1/report.pb.h"
 
 namespace wq {
@@ -37,12 +38,6 @@ std::vector<Eigen::Vector3d> face_points(const QuadMesh& mesh, int face);
 // Interior angle in degrees at each corner of a polygon (3D, each from its
 // two edges); 0 where an edge has zero length.
 std::vector<double> corner_angles_deg(const std::vector<Eigen::Vector3d>& polygon);
-
-// The minimum over the corners of (e1 x e2) . n / (|e1| |e2|), e1 and e2 the
-// corner's edges (next, previous) and n the quad's unit normal from its
-// diagonals. 1 for a rectangle, sin(angle) for a convex parallelogram,
-// <= 0 for a folded or degenerate quad.
-double scaled_jacobian(const std::array<Eigen::Vector3d, 4>& quad);
 
 // Fills counts, angles, scaled Jacobians and edge lengths. Non-quad faces are
 // counted (non_quad_faces) and their angles included; their Jacobians not.

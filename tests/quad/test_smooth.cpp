@@ -73,6 +73,17 @@ double worst_angle_deviation(const std::vector<Vec3>& p, const std::vector<std::
   return worst;
 }
 
+// The worst corner of the quads on the plane z = 0: (a x b).z / (|a| |b|).
+double worst_jacobian(const std::vector<Vec3>& p, const std::vector<std::array<int, 4>>& quads) {
+  double worst = 1;
+  for (const auto& q : quads)
+    for (int k = 0; k < 4; ++k) {
+      const Vec3 a = p[q[(k + 1) & 3]] - p[q[k]], b = p[q[(k + 3) & 3]] - p[q[k]];
+      worst = std::min(worst, a.cross(b).z() / (a.norm() * b.norm()));
+    }
+  return worst;
+}
+
 TEST(QuadSmooth, AnisotropicAffineGridIsAFixedPoint) {
   GridCase g(5, 8);  // quads 0.2 x 0.125
   const std::vector<Vec3> before = g.points;
@@ -125,21 +136,12 @@ TEST(QuadSmooth, FoldedQuadUnfolds) {
   GridCase g(3, 3);
   // Push interior point (1,1) past (2,2): the quads around it fold.
   g.points[g.id(1, 1)] = Vec3(0.75, 0.75, 0);
-  auto worst_jacobian = [&] {
-    double w = 1;
-    for (const auto& q : g.quads)
-      for (int k = 0; k < 4; ++k) {
-        const Vec3 a = g.points[q[(k + 1) & 3]] - g.points[q[k]], b = g.points[q[(k + 3) & 3]] - g.points[q[k]];
-        w = std::min(w, a.cross(b).z() / (a.norm() * b.norm()));
-      }
-    return w;
-  };
-  ASSERT_LT(worst_jacobian(), 0.0);
+  ASSERT_LT(worst_jacobian(g.points, g.quads), 0.0);
   StageContext ctx;
   QuadSmoothOptions o;
   o.iterations = 50;
   smooth_quads(g.input, o, ctx);
-  EXPECT_GT(worst_jacobian(), 0.9);
+  EXPECT_GT(worst_jacobian(g.points, g.quads), 0.9);
 }
 
 // A star of four quads around one free point whose eight neighbours are
@@ -160,16 +162,7 @@ TEST(QuadSmooth, FoldThatTheNeighbourMeanKeepsUnfolds) {
   for (int k = 0; k < 4; ++k) points.push_back(d[k]);
   std::vector<std::array<int, 4>> quads;
   for (int k = 0; k < 4; ++k) quads.push_back({0, 1 + k, 5 + k, 1 + (k + 1) % 4});
-  auto worst = [&] {
-    double w = 1;
-    for (const auto& q : quads)
-      for (int k = 0; k < 4; ++k) {
-        const Vec3 a = points[q[(k + 1) & 3]] - points[q[k]], b = points[q[(k + 3) & 3]] - points[q[k]];
-        w = std::min(w, a.cross(b).z() / (a.norm() * b.norm()));
-      }
-    return w;
-  };
-  ASSERT_LT(worst(), 0);
+  ASSERT_LT(worst_jacobian(points, quads), 0);
   std::vector<int> faces(points.size(), 0);
   QuadSmoothInput in;
   in.mesh = &mesh;
@@ -181,7 +174,7 @@ TEST(QuadSmooth, FoldThatTheNeighbourMeanKeepsUnfolds) {
   StageContext ctx;
   const QuadSmoothStats stats = smooth_quads(in, QuadSmoothOptions{}, ctx);
   EXPECT_GT(stats.moves, 0);
-  EXPECT_GT(worst(), 0.3);
+  EXPECT_GT(worst_jacobian(points, quads), 0.3);
   EXPECT_NEAR(points[0].z(), 0, 1e-12);
 }
 
@@ -191,16 +184,7 @@ TEST(QuadSmooth, FoldThatTheNeighbourMeanKeepsUnfolds) {
 TEST(QuadSmooth, UntanglingUnfoldsAndLeavesTheRestAlone) {
   GridCase g(6, 6);
   g.points[g.id(2, 2)] = Vec3(0.55, 0.55, 0);  // past (3,3) at 0.5
-  auto worst_jacobian = [&] {
-    double w = 1;
-    for (const auto& q : g.quads)
-      for (int k = 0; k < 4; ++k) {
-        const Vec3 a = g.points[q[(k + 1) & 3]] - g.points[q[k]], b = g.points[q[(k + 3) & 3]] - g.points[q[k]];
-        w = std::min(w, a.cross(b).z() / (a.norm() * b.norm()));
-      }
-    return w;
-  };
-  ASSERT_LT(worst_jacobian(), 0.0);
+  ASSERT_LT(worst_jacobian(g.points, g.quads), 0.0);
   const std::vector<Vec3> before = g.points;
   StageContext ctx;
   QuadSmoothOptions o;
@@ -211,7 +195,7 @@ TEST(QuadSmooth, UntanglingUnfoldsAndLeavesTheRestAlone) {
   o.untangle_passes = 10;
   const QuadSmoothStats stats = smooth_quads(g.input, o, ctx);
   EXPECT_GT(stats.untangle_moves, 0);
-  EXPECT_GT(worst_jacobian(), 0.0);
+  EXPECT_GT(worst_jacobian(g.points, g.quads), 0.0);
   for (int j = 0; j <= 6; ++j)
     for (int i = 0; i <= 6; ++i)
       if (i > 4 || j > 4) EXPECT_EQ(g.points[g.id(i, j)], before[g.id(i, j)]) << i << "," << j;
