@@ -163,6 +163,36 @@ FeatureSet detect_features(const TriMesh& m, const TangentSpaces& ts, const Feat
     dropped = true;
   }
   if (dropped) finish_features(m, ts, forced_corner, opt, fs);
+
+  // Clean-up: a line that ends inside the surface (a free end, d_f = 1) and
+  // is shorter than half a chart is a spur: no chart side can end there, so
+  // it only cuts the chart it lies in. Spurs go until none is left; a node
+  // that loses its spurs joins the lines through it, measured whole then.
+  const double min_dangling =
+      opt.min_dangling_chain_fraction * std::min(opt.target_mu, opt.target_eta);
+  for (bool pruned = true; pruned;) {
+    pruned = false;
+    star = feature_star(m, fs);
+    for (const FeaturePolyline& pl : fs.polylines) {
+      if (pl.closed || pl.vertices.size() < 2) continue;
+      auto free_end = [&](int v) { return star[v].size() == 1 && !forced_corner[v]; };
+      if (!free_end(pl.vertices.front()) && !free_end(pl.vertices.back())) continue;
+      double len = 0;
+      bool keep = false;
+      std::vector<int> edges;
+      for (size_t i = 0; i + 1 < pl.vertices.size(); ++i) {
+        auto h = m.find_halfedge(TriMesh::VertexHandle(pl.vertices[i]),
+                                 TriMesh::VertexHandle(pl.vertices[i + 1]));
+        edges.push_back(m.edge_handle(h).idx());
+        len += halfedge_vector(m, h).norm();
+        keep |= kept[edges.back()] != 0;
+      }
+      if (keep || len >= min_dangling) continue;
+      for (int e : edges) fs.edge_is_feature[e] = 0;
+      pruned = true;
+    }
+    if (pruned) finish_features(m, ts, forced_corner, opt, fs);
+  }
   return fs;
 }
 

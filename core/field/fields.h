@@ -34,6 +34,14 @@ struct FieldOptions {
   // casting.off instead of 28, 9 on fixed_top.ply instead of 34, the same
   // fandisk.off mesh.
   double min_feature_chain_fraction = 1.0;
+  // Lines with a free end (not boundaries, not user edges) shorter than this
+  // fraction of the smallest target chart size are dropped, again until none
+  // is left: ALGORITHM.md §2's 0.5 min size, for the spurs of a network the
+  // rule above keeps. At 1800/2000/2200 quads 3holes.off gets 73/85/81 % of
+  // corners within 90 +- 10 degrees instead of 66/71/75 %; fandisk.off,
+  // eight.off, torus.obj and hemisphere.off the same meshes. At 1.0 fandisk
+  // at 2000 quads lost a crease 0.96 charts long (Hausdorff 1.47 %).
+  double min_dangling_chain_fraction = 0.5;
   // t of (A + eps M) u = t M q (ALGORITHM.md §3.2) in units of 1/chart^2
   // (chart = min(target_mu, target_eta)), so that the field's smoothing
   // length is a fixed part of a chart whatever the input's resolution.

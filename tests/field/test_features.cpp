@@ -1,6 +1,8 @@
 // Feature lines and corners (ALGORITHM.md §2) on shapes with known answers.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "core/field/features.h"
 #include "core/field/tangent_space.h"
 #include "core/mesh/primitives.h"
@@ -105,6 +107,61 @@ TEST(Features, ANetworkShorterThanOneChartIsDropped) {
   opt.target_eta = 0.8;  // the smaller chart size is the bound
   EXPECT_EQ(features_of(surface_as_is(make_cube(2, 0.05)), opt).feature_edge_count(), 24u);
   EXPECT_EQ(features_of(surface_as_is(make_cube(2, 0.04)), opt).feature_edge_count(), 0u);
+}
+
+// A flat 20 x 20 grid of side 1 with two ridges raised along y = 0.5: from
+// x = 0.2 on for `short_len` and from x = 0.6 on for 0.3. Each ridge is a
+// crease line of about 77 degrees that ends inside the surface at both ends.
+Surface grid_with_ridges(double short_len) {
+  TriMesh m = make_grid(20, 20);
+  for (auto v : m.vertices()) {
+    auto p = m.point(v);
+    const bool on_line = std::abs(p[1] - 0.5) < 1e-9;
+    const bool in_short = p[0] > 0.2 - 1e-9 && p[0] < 0.2 + short_len + 1e-9;
+    const bool in_long = p[0] > 0.6 - 1e-9 && p[0] < 0.9 + 1e-9;
+    if (on_line && (in_short || in_long)) m.set_point(v, p + TriMesh::Point(0, 0, 0.04));
+  }
+  return surface_as_is(std::move(m));
+}
+
+size_t interior_feature_edges(const Surface& s, const FeatureSet& fs) {
+  size_t n = 0;
+  for (auto e : s.mesh.edges()) n += fs.edge_is_feature[e.idx()] && !s.mesh.is_boundary(e);
+  return n;
+}
+
+TEST(Features, SpursShorterThanHalfAChartAreDroppedLongerLinesStay) {
+  FieldOptions opt;
+  opt.target_mu = opt.target_eta = 0.4;  // spurs below 0.2 go
+  FieldOptions keep_all = opt;
+  keep_all.min_dangling_chain_fraction = 0.0;
+  for (double short_len : {0.1, 0.15}) {
+    const Surface s = grid_with_ridges(short_len);
+    const FeatureSet all = features_of(s, keep_all);
+    const FeatureSet pruned = features_of(s, opt);
+    const size_t n_all = interior_feature_edges(s, all), n_pruned = interior_feature_edges(s, pruned);
+    // Both ridges are found, and the clean-up removes only the short one.
+    EXPECT_GT(n_all, n_pruned) << "short ridge " << short_len;
+    EXPECT_GE(n_pruned, 6u) << "short ridge " << short_len;  // the long ridge's 6 edges
+    for (auto e : s.mesh.edges()) {
+      if (!pruned.edge_is_feature[e.idx()] || s.mesh.is_boundary(e)) continue;
+      EXPECT_TRUE(all.edge_is_feature[e.idx()]);
+      const auto p = s.mesh.calc_edge_midpoint(e);
+      EXPECT_GT(p[0], 0.5) << "an edge of the short ridge stayed, at x = " << p[0];
+    }
+  }
+  // The same ridge made longer than half a chart stays, all of it (only the
+  // short creases across its ends go).
+  const Surface s = grid_with_ridges(0.25);
+  const FeatureSet pruned = features_of(s, opt);
+  int ridge_edges = 0;
+  for (auto e : s.mesh.edges()) {
+    const auto p = s.mesh.calc_edge_midpoint(e);
+    if (std::abs(p[1] - 0.5) > 1e-9 || p[0] < 0.2 || p[0] > 0.45) continue;
+    EXPECT_TRUE(pruned.edge_is_feature[e.idx()]) << "ridge edge at x = " << p[0];
+    ++ridge_edges;
+  }
+  EXPECT_EQ(ridge_edges, 5);
 }
 
 }  // namespace
