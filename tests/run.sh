@@ -13,7 +13,7 @@ cmake --build "$BUILD" -j "$JOBS"
 ctest --test-dir "$BUILD" -j "$JOBS" --output-on-failure --timeout 900 -LE acceptance
 # The acceptance cases that pass today; the rest of the label waits on the
 # chart stage.
-ACCEPTANCE_PASSING='/torus_2000 |/torus_5000 |/eight_2000 |/eight_5000 |/hemisphere_2000 |/hemisphere_5000 '
+ACCEPTANCE_PASSING='/torus_2000 |/torus_5000 |/eight_2000 |/eight_5000 |/hemisphere_2000 |/hemisphere_5000 |/3holes_2000 |/3holes_5000 '
 ctest --test-dir "$BUILD" -j "$JOBS" --output-on-failure --timeout 900 --no-tests=error -L acceptance \
   -R "$ACCEPTANCE_PASSING"
 

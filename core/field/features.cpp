@@ -3,6 +3,8 @@
 #include <complex>
 #include <limits>
 
+#include <Eigen/Geometry>
+
 #include "core/field/geometry.h"
 
 namespace wq {
@@ -128,51 +130,15 @@ FeatureSet detect_features(const TriMesh& m, const TangentSpaces& ts, const Feat
   for (int v : in.forced_corners) forced_corner[v] = 1;
   finish_features(m, ts, forced_corner, opt, fs);
 
-  // Clean-up: connected feature networks too short for a chart are confetti
-  // (noise), unless they hold a boundary or a user edge.
-  const double min_len =
-      opt.min_feature_chain_fraction * std::min(opt.target_mu, opt.target_eta);
-  auto star = feature_star(m, fs);
-  std::vector<uint8_t> seen(m.n_vertices(), 0);
-  bool dropped = false;
-  for (auto v0 : m.vertices()) {
-    if (seen[v0.idx()] || star[v0.idx()].empty()) continue;
-    std::vector<int> stack{v0.idx()}, edges;
-    seen[v0.idx()] = 1;
-    double len = 0;
-    bool keep = false;
-    while (!stack.empty()) {
-      int v = stack.back();
-      stack.pop_back();
-      for (auto h : star[v]) {
-        int w = m.to_vertex_handle(h).idx();
-        int e = m.edge_handle(h).idx();
-        if (v < w) {  // count each edge once
-          edges.push_back(e);
-          len += halfedge_vector(m, h).norm();
-          keep |= kept[e] != 0;
-        }
-        if (!seen[w]) {
-          seen[w] = 1;
-          stack.push_back(w);
-        }
-      }
-    }
-    if (keep || len >= min_len) continue;
-    for (int e : edges) fs.edge_is_feature[e] = 0;
-    dropped = true;
-  }
-  if (dropped) finish_features(m, ts, forced_corner, opt, fs);
-
+  const double chart = std::min(opt.target_mu, opt.target_eta);
   // Clean-up: a line that ends inside the surface (a free end, d_f = 1) and
   // is shorter than half a chart is a spur: no chart side can end there, so
   // it only cuts the chart it lies in. Spurs go until none is left; a node
   // that loses its spurs joins the lines through it, measured whole then.
-  const double min_dangling =
-      opt.min_dangling_chain_fraction * std::min(opt.target_mu, opt.target_eta);
+  const double min_dangling = opt.min_dangling_chain_fraction * chart;
+  auto star = feature_star(m, fs);
   for (bool pruned = true; pruned;) {
     pruned = false;
-    star = feature_star(m, fs);
     for (const FeaturePolyline& pl : fs.polylines) {
       if (pl.closed || pl.vertices.size() < 2) continue;
       auto free_end = [&](int v) { return star[v].size() == 1 && !forced_corner[v]; };
@@ -191,8 +157,48 @@ FeatureSet detect_features(const TriMesh& m, const TangentSpaces& ts, const Feat
       for (int e : edges) fs.edge_is_feature[e] = 0;
       pruned = true;
     }
-    if (pruned) finish_features(m, ts, forced_corner, opt, fs);
+    if (pruned) {
+      finish_features(m, ts, forced_corner, opt, fs);
+      star = feature_star(m, fs);
+    }
   }
+
+  // Clean-up: a connected feature network that fits in a box smaller than a
+  // chart (its bounding-box diagonal) is confetti, or a detail no chart can
+  // follow: a short line, a cluster of creases, the rim of a small hole,
+  // which walls a chart into an annulus. Unless it holds a boundary or a
+  // user edge.
+  const double min_extent = opt.min_feature_extent_fraction * chart;
+  std::vector<uint8_t> seen(m.n_vertices(), 0);
+  bool dropped = false;
+  for (auto v0 : m.vertices()) {
+    if (seen[v0.idx()] || star[v0.idx()].empty()) continue;
+    std::vector<int> stack{v0.idx()}, edges;
+    seen[v0.idx()] = 1;
+    Eigen::AlignedBox3d box;
+    bool keep = false;
+    while (!stack.empty()) {
+      int v = stack.back();
+      stack.pop_back();
+      box.extend(to_eigen(m.point(TriMesh::VertexHandle(v))));
+      for (auto h : star[v]) {
+        int w = m.to_vertex_handle(h).idx();
+        int e = m.edge_handle(h).idx();
+        if (v < w) {  // count each edge once
+          edges.push_back(e);
+          keep |= kept[e] != 0;
+        }
+        if (!seen[w]) {
+          seen[w] = 1;
+          stack.push_back(w);
+        }
+      }
+    }
+    if (keep || box.diagonal().norm() >= min_extent) continue;
+    for (int e : edges) fs.edge_is_feature[e] = 0;
+    dropped = true;
+  }
+  if (dropped) finish_features(m, ts, forced_corner, opt, fs);
   return fs;
 }
 

@@ -26,22 +26,21 @@ struct FieldOptions {
   double feature_angle_deg = 45.0;   // ZHLB §7
   double corner_angle_deg = 45.0;    // ALGORITHM.md §2 tau_c
   bool dangling_ends_are_corners = false;
-  // Feature networks (not boundaries, not user edges) shorter than this
-  // fraction of the smallest target chart size are dropped (§2 clean-up).
-  // ALGORITHM.md §2 says 0.5; a network shorter than one chart cannot be
-  // followed by chart sides and splits the chart it lies in (extra corners,
-  // no interior diagonal). At 2000 quads, 1.0 leaves 6 invalid charts on
-  // casting.off instead of 28, 9 on fixed_top.ply instead of 34, the same
-  // fandisk.off mesh.
-  double min_feature_chain_fraction = 1.0;
-  // Lines with a free end (not boundaries, not user edges) shorter than this
-  // fraction of the smallest target chart size are dropped, again until none
-  // is left: ALGORITHM.md §2's 0.5 min size, for the spurs of a network the
-  // rule above keeps. At 1800/2000/2200 quads 3holes.off gets 73/85/81 % of
-  // corners within 90 +- 10 degrees instead of 66/71/75 %; fandisk.off,
-  // eight.off, torus.obj and hemisphere.off the same meshes. At 1.0 fandisk
-  // at 2000 quads lost a crease 0.96 charts long (Hausdorff 1.47 %).
+  // ALGORITHM.md §2 clean-up, for automatic features only (boundaries and
+  // user edges stay). First spurs: lines with a free end shorter than
+  // min_dangling_chain_fraction of the smallest target chart size, dropped
+  // again until none is left (§2's 0.5 min size). Then networks that fit in
+  // a box whose diagonal is below min_feature_extent_fraction of it: a
+  // network inside one chart cannot be followed by chart sides and splits
+  // or walls in the chart it lies in. The extent (not the length, as before)
+  // also catches clusters of short creases longer than a chart in all but
+  // less than one across. 3holes.off has one: with it, at 2000 quads, 7
+  // inverted quads, 27 interior singularities, 85 % of corners within
+  // 90 +- 10 degrees; without it 0, 16 and 94 % (at 5000 quads 0, 20,
+  // 90 %). fandisk.off, eight.off, torus.obj and hemisphere.off at
+  // 1800/2000/2200 quads: byte-identical meshes.
   double min_dangling_chain_fraction = 0.5;
+  double min_feature_extent_fraction = 1.0;
   // t of (A + eps M) u = t M q (ALGORITHM.md §3.2) in units of 1/chart^2
   // (chart = min(target_mu, target_eta)), so that the field's smoothing
   // length is a fixed part of a chart whatever the input's resolution.

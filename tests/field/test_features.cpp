@@ -99,69 +99,86 @@ TEST(Features, ShortAutomaticNetworksAreDroppedButBoundariesStay) {
   EXPECT_EQ(features_of(g, opt).feature_edge_count(), 8u);
 }
 
-TEST(Features, ANetworkShorterThanOneChartIsDropped) {
-  // A cube's creases form one network of 12 edges: 12 x 0.05 = 0.6 is longer
-  // than the chart (0.5) and stays; 12 x 0.04 = 0.48 is shorter and goes.
+TEST(Features, ANetworkInsideABoxSmallerThanOneChartIsDropped) {
+  // A cube's creases form one network; its box's diagonal is side x sqrt(3):
+  // 0.52 for a side of 0.3 stays against a chart of 0.5, 0.485 for 0.28 goes.
+  // Their lengths (3.6 and 3.4) would both have kept it.
   FieldOptions opt;
   opt.target_mu = 0.5;
   opt.target_eta = 0.8;  // the smaller chart size is the bound
-  EXPECT_EQ(features_of(surface_as_is(make_cube(2, 0.05)), opt).feature_edge_count(), 24u);
-  EXPECT_EQ(features_of(surface_as_is(make_cube(2, 0.04)), opt).feature_edge_count(), 0u);
+  EXPECT_EQ(features_of(surface_as_is(make_cube(2, 0.3)), opt).feature_edge_count(), 24u);
+  EXPECT_EQ(features_of(surface_as_is(make_cube(2, 0.28)), opt).feature_edge_count(), 0u);
 }
 
-// A flat 20 x 20 grid of side 1 with two ridges raised along y = 0.5: from
-// x = 0.2 on for `short_len` and from x = 0.6 on for 0.3. Each ridge is a
-// crease line of about 77 degrees that ends inside the surface at both ends.
-Surface grid_with_ridges(double short_len) {
+TEST(Features, TheRimsOfAThinCylinderGoWhenTheyFitInAChart) {
+  // A cylinder of radius 0.1: each cap's rim is a loop 0.63 long whose box
+  // has a diagonal of 0.28. A chart of 0.5 cannot follow it (it would wall
+  // a chart into an annulus) and drops it; a chart of 0.25 keeps both.
+  const Surface s = surface_as_is(make_cylinder(0.1, 2.0, 32, 20, 2));
+  FieldOptions opt;
+  opt.target_mu = opt.target_eta = 0.5;
+  EXPECT_EQ(features_of(s, opt).feature_edge_count(), 0u);
+  opt.target_mu = opt.target_eta = 0.25;
+  const FeatureSet kept = features_of(s, opt);
+  EXPECT_EQ(kept.feature_edge_count(), 64u);
+  EXPECT_EQ(kept.polylines.size(), 2u);
+}
+
+// A flat 20 x 20 grid of side 1 whose line y = 0.5 is a user feature, with
+// a spur raised from it along x = 0.5, from y = 0.5 to 0.5 + spur_len: a
+// crease of about 77 degrees that ends inside the surface.
+struct GridWithSpur {
+  Surface surface;
+  FeatureInputs inputs;
+};
+GridWithSpur grid_with_spur(double spur_len) {
   TriMesh m = make_grid(20, 20);
+  const double eps = 1e-9;
   for (auto v : m.vertices()) {
     auto p = m.point(v);
-    const bool on_line = std::abs(p[1] - 0.5) < 1e-9;
-    const bool in_short = p[0] > 0.2 - 1e-9 && p[0] < 0.2 + short_len + 1e-9;
-    const bool in_long = p[0] > 0.6 - 1e-9 && p[0] < 0.9 + 1e-9;
-    if (on_line && (in_short || in_long)) m.set_point(v, p + TriMesh::Point(0, 0, 0.04));
+    if (std::abs(p[0] - 0.5) < eps && p[1] > 0.5 - eps && p[1] < 0.5 + spur_len + eps)
+      m.set_point(v, p + TriMesh::Point(0, 0, 0.04));
   }
-  return surface_as_is(std::move(m));
+  GridWithSpur g{surface_as_is(std::move(m)), {}};
+  for (auto e : g.surface.mesh.edges()) {
+    const auto a = g.surface.mesh.point(g.surface.mesh.from_vertex_handle(g.surface.mesh.halfedge_handle(e, 0)));
+    const auto b = g.surface.mesh.point(g.surface.mesh.to_vertex_handle(g.surface.mesh.halfedge_handle(e, 0)));
+    if (std::abs(a[1] - 0.5) < eps && std::abs(b[1] - 0.5) < eps) g.inputs.forced_edges.push_back(e.idx());
+  }
+  return g;
 }
 
-size_t interior_feature_edges(const Surface& s, const FeatureSet& fs) {
-  size_t n = 0;
-  for (auto e : s.mesh.edges()) n += fs.edge_is_feature[e.idx()] && !s.mesh.is_boundary(e);
-  return n;
-}
-
-TEST(Features, SpursShorterThanHalfAChartAreDroppedLongerLinesStay) {
+TEST(Features, SpursShorterThanHalfAChartAreDroppedLongerOnesStay) {
   FieldOptions opt;
-  opt.target_mu = opt.target_eta = 0.4;  // spurs below 0.2 go
+  opt.target_mu = opt.target_eta = 0.4;  // spurs shorter than 0.2 go
   FieldOptions keep_all = opt;
   keep_all.min_dangling_chain_fraction = 0.0;
-  for (double short_len : {0.1, 0.15}) {
-    const Surface s = grid_with_ridges(short_len);
-    const FeatureSet all = features_of(s, keep_all);
-    const FeatureSet pruned = features_of(s, opt);
-    const size_t n_all = interior_feature_edges(s, all), n_pruned = interior_feature_edges(s, pruned);
-    // Both ridges are found, and the clean-up removes only the short one.
-    EXPECT_GT(n_all, n_pruned) << "short ridge " << short_len;
-    EXPECT_GE(n_pruned, 6u) << "short ridge " << short_len;  // the long ridge's 6 edges
-    for (auto e : s.mesh.edges()) {
-      if (!pruned.edge_is_feature[e.idx()] || s.mesh.is_boundary(e)) continue;
-      EXPECT_TRUE(all.edge_is_feature[e.idx()]);
-      const auto p = s.mesh.calc_edge_midpoint(e);
-      EXPECT_GT(p[0], 0.5) << "an edge of the short ridge stayed, at x = " << p[0];
+  for (double spur_len : {0.1, 0.15}) {
+    const GridWithSpur g = grid_with_spur(spur_len);
+    const FeatureSet all = features_of(g.surface, keep_all, g.inputs);
+    const FeatureSet pruned = features_of(g.surface, opt, g.inputs);
+    int spur_edges = 0;
+    for (auto e : g.surface.mesh.edges()) {
+      const auto p = g.surface.mesh.calc_edge_midpoint(e);
+      // The user's line, the other side and the boundary are not the spur.
+      if (p[1] < 0.5 + 1e-9 || g.surface.mesh.is_boundary(e)) continue;
+      spur_edges += all.edge_is_feature[e.idx()];
+      EXPECT_FALSE(pruned.edge_is_feature[e.idx()]) << "spur " << spur_len << ": edge at y = " << p[1];
     }
+    EXPECT_GE(spur_edges, 2) << "spur " << spur_len << " was not found as a feature";
+    EXPECT_EQ(pruned.feature_edge_count(), 80u + g.inputs.forced_edges.size());  // + the boundary
   }
-  // The same ridge made longer than half a chart stays, all of it (only the
-  // short creases across its ends go).
-  const Surface s = grid_with_ridges(0.25);
-  const FeatureSet pruned = features_of(s, opt);
-  int ridge_edges = 0;
-  for (auto e : s.mesh.edges()) {
-    const auto p = s.mesh.calc_edge_midpoint(e);
-    if (std::abs(p[1] - 0.5) > 1e-9 || p[0] < 0.2 || p[0] > 0.45) continue;
-    EXPECT_TRUE(pruned.edge_is_feature[e.idx()]) << "ridge edge at x = " << p[0];
-    ++ridge_edges;
+  // A spur longer than half a chart stays, all of it.
+  const GridWithSpur g = grid_with_spur(0.25);
+  const FeatureSet pruned = features_of(g.surface, opt, g.inputs);
+  int spur_edges = 0;
+  for (auto e : g.surface.mesh.edges()) {
+    const auto p = g.surface.mesh.calc_edge_midpoint(e);
+    if (std::abs(p[0] - 0.5) > 1e-9 || p[1] < 0.5 || p[1] > 0.75) continue;
+    EXPECT_TRUE(pruned.edge_is_feature[e.idx()]) << "spur edge at y = " << p[1];
+    ++spur_edges;
   }
-  EXPECT_EQ(ridge_edges, 5);
+  EXPECT_EQ(spur_edges, 5);
 }
 
 }  // namespace
