@@ -137,11 +137,11 @@ FeatureSet detect_features(const TriMesh& m, const TangentSpaces& ts, const Feat
   // that loses its spurs joins the lines through it, measured whole then.
   const double min_dangling = opt.min_dangling_chain_fraction * chart;
   auto star = feature_star(m, fs);
+  auto free_end = [&](int v) { return star[v].size() == 1 && !forced_corner[v]; };
   for (bool pruned = true; pruned;) {
     pruned = false;
     for (const FeaturePolyline& pl : fs.polylines) {
       if (pl.closed || pl.vertices.size() < 2) continue;
-      auto free_end = [&](int v) { return star[v].size() == 1 && !forced_corner[v]; };
       if (!free_end(pl.vertices.front()) && !free_end(pl.vertices.back())) continue;
       double len = 0;
       bool keep = false;
@@ -165,9 +165,8 @@ FeatureSet detect_features(const TriMesh& m, const TangentSpaces& ts, const Feat
 
   // Clean-up: a connected feature network that fits in a box smaller than a
   // chart (its bounding-box diagonal) is confetti, or a detail no chart can
-  // follow: a short line, a cluster of creases, the rim of a small hole,
-  // which walls a chart into an annulus. Unless it holds a boundary or a
-  // user edge.
+  // follow: a short line, a cluster of creases, the rim of a hole narrower
+  // than a chart. Unless it holds a boundary or a user edge.
   const double min_extent = opt.min_feature_extent_fraction * chart;
   std::vector<uint8_t> seen(m.n_vertices(), 0);
   bool dropped = false;

@@ -32,7 +32,7 @@ struct FieldOptions {
   // again until none is left (§2's 0.5 min size). Then networks that fit in
   // a box whose diagonal is below min_feature_extent_fraction of it: a
   // network inside one chart cannot be followed by chart sides and splits
-  // or walls in the chart it lies in. The extent (not the length, as before)
+  // the chart it lies in. The extent (not the length, as before)
   // also catches clusters of short creases longer than a chart in all but
   // less than one across. 3holes.off has one: with it, at 2000 quads, 7
   // inverted quads, 27 interior singularities, 85 % of corners within
