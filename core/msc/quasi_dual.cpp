@@ -832,9 +832,11 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
   };
   std::vector<int> seen_vertex(ns, -1), seen_edge(ne, -1);
   std::vector<int> out_half(ns, -1);
+  std::vector<uint8_t> walked_corner(3 * static_cast<size_t>(nf), 0);
   int next_tag = 0;
-  auto region_shape = [&](const std::vector<int>& faces) {
-    RegionShape shape;
+  // A region's border halfedges (along cuts and diagonals, in face order)
+  // and its Euler characteristic.
+  auto region_border = [&](const std::vector<int>& faces, int& euler) {
     const int tag = next_tag++;
     int nvc = 0, nec = 0;
     std::vector<Halfedge> border;
@@ -846,7 +848,13 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
         if (s.edge_on_boundary(e) || diag_of_edge[e] >= 0)
           border.push_back({v, s.face_vertices[f][(k + 1) % 3], e});
       }
-    const int euler = nvc - nec + static_cast<int>(faces.size());
+    euler = nvc - nec + static_cast<int>(faces.size());
+    return border;
+  };
+  auto region_shape = [&](const std::vector<int>& faces) {
+    RegionShape shape;
+    int euler = 0;
+    const std::vector<Halfedge> border = region_border(faces, euler);
     if (euler != 1) {
       shape.reason = "not a disk (Euler characteristic " + std::to_string(euler) + ")";
       return shape;
@@ -1011,6 +1019,226 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
       }
       return false;
     };
+    auto is_maximum_node = [&](int cut_vertex) {
+      const int mv = s.mesh_vertex[cut_vertex];
+      return mesh_kind[mv] > 0 || (mesh_kind[mv] == 0 && fx.node[mv] > 0);
+    };
+    auto add_split_diagonal = [&](CutPath& path) {
+      if (is_maximum_node(path.vertices.front()))
+        std::reverse(path.vertices.begin(), path.vertices.end());  // diagonals run min -> max
+      return add_diagonal(path, -1);
+    };
+    // 6b'. An annulus (Euler characteristic 0: a tube round a hole or a
+    // handle thinner than the charts, its two rims feature loops or
+    // diagonals) has no 4-sided outline. Two disjoint seams from one rim to
+    // the other cut it into two disks whose corners alternate as a chart's
+    // do; a diagonal that already crosses it, or a node where its rims
+    // touch, is one of them. The disks with more than 4 corners are split
+    // below.
+    {
+      // The border loops of a region, walked with the region on the left:
+      // at each vertex the walk turns through the region's faces to the
+      // next border edge, so a diagonal with the region on both sides is
+      // walked twice, once each way.
+      auto border_loops = [&](const std::vector<int>& faces) {
+        auto is_border = [&](int f, int k) {
+          const int e = s.face_edges[f][k];
+          return s.edge_on_boundary(e) || diag_of_edge[e] >= 0;
+        };
+        std::vector<std::vector<Halfedge>> loops;
+        std::vector<int> started;
+        for (int f0 : faces)
+          for (int k0 = 0; k0 < 3; ++k0) {
+            if (!is_border(f0, k0) || walked_corner[3 * f0 + k0]) continue;
+            std::vector<Halfedge> loop;
+            int f = f0, k = k0;
+            while (!walked_corner[3 * f + k]) {
+              walked_corner[3 * f + k] = 1;
+              started.push_back(3 * f + k);
+              const int w = s.face_vertices[f][(k + 1) % 3];
+              loop.push_back({s.face_vertices[f][k], w, s.face_edges[f][k]});
+              int g = f, j = (k + 1) % 3;
+              for (int turns = 0; !is_border(g, j) && turns < 1000; ++turns) {
+                g = s.other_face(s.face_edges[g][j], g);
+                j = s.face_vertices[g][0] == w ? 0 : s.face_vertices[g][1] == w ? 1 : 2;
+              }
+              f = g, k = j;
+            }
+            loops.push_back(std::move(loop));
+          }
+        for (int c : started) walked_corner[c] = 0;
+        return loops;
+      };
+      // An annulus's two rims as the nodes on each (cut vertices), and the
+      // ends of the seam it already has: the diagonal that crosses it from
+      // rim to rim, or the node where its rims touch. Empty rims when the
+      // region is not an annulus or its outline is none of these.
+      struct Annulus {
+        int euler = 1;
+        std::array<std::vector<int>, 2> rims;
+        std::vector<int> seam_ends;
+      };
+      auto annulus = [&](const std::vector<int>& faces) {
+        Annulus out_annulus;
+        region_border(faces, out_annulus.euler);
+        if (out_annulus.euler != 0) return out_annulus;
+        const std::vector<std::vector<Halfedge>> loops = border_loops(faces);
+        auto nodes_of = [&](const std::vector<Halfedge>& loop, size_t from, size_t count) {
+          std::vector<int> nodes;
+          for (size_t i = 0; i < count; ++i)
+            if (is_node[loop[(from + i) % loop.size()].from]) nodes.push_back(loop[(from + i) % loop.size()].from);
+          return nodes;
+        };
+        if (loops.size() == 2) {
+          for (int r = 0; r < 2; ++r) out_annulus.rims[r] = nodes_of(loops[r], 0, loops[r].size());
+        } else if (loops.size() == 1) {
+          // One loop: rim, crossing diagonal, other rim, the diagonal back.
+          const std::vector<Halfedge>& loop = loops[0];
+          const size_t n = loop.size();
+          std::map<int, int> walks;
+          for (const Halfedge& h : loop) ++walks[h.edge];
+          auto doubled = [&](size_t i) { return walks[loop[i % n].edge] == 2; };
+          size_t p = 0;
+          while (p < n && !(doubled(p) && !doubled(p + n - 1))) ++p;  // a run's first halfedge
+          if (p == n) {
+            // No crossing: the region touches itself at a node, where its
+            // rims meet.
+            std::map<int, size_t> first_at;
+            for (size_t i = 0; i < n; ++i) {
+              const auto [it, fresh] = first_at.emplace(loop[i].from, i);
+              if (fresh || !is_node[loop[i].from]) continue;
+              out_annulus.rims[0] = nodes_of(loop, it->second, i - it->second);
+              out_annulus.rims[1] = nodes_of(loop, i, n - (i - it->second));
+              out_annulus.seam_ends = {loop[i].from};
+              break;
+            }
+            return out_annulus;
+          }
+          size_t q = p;
+          while (doubled(q)) ++q;  // the crossing, p..q
+          size_t r = q;
+          while (r < q + n && !doubled(r)) ++r;  // the far rim, q..r
+          size_t t = r;
+          while (t < r + n && doubled(t)) ++t;  // the crossing back, r..t
+          if (t - r != q - p || loop[p % n].from != loop[(t - 1) % n].to || (t - p) % n == 0 ||
+              loop[(q - 1) % n].to != loop[r % n].from)
+            return out_annulus;
+          out_annulus.rims[0] = nodes_of(loop, q, r - q);
+          out_annulus.rims[1] = nodes_of(loop, t, p + n - t);
+          out_annulus.seam_ends = {loop[p % n].from, loop[(q - 1) % n].to};
+        }
+        return out_annulus;
+      };
+      // A seam from a node of one rim to a node of the other, skipping the
+      // nodes in `skip`: the shortest interior max-min path, or, when the
+      // rims offer no max-min pair, two paths from a pair of the same kind
+      // to a new node of the other kind inside (as the centre splits
+      // below). Returns the diagonals added and the new node (-1: none).
+      struct Seam {
+        std::vector<int> diagonals;
+        int node = -1;
+        std::vector<int> ends;  // on the rims
+      };
+      auto add_seam = [&](const std::array<std::vector<int>, 2>& rims, const std::vector<int>& skip,
+                          int region) {
+        Seam seam;
+        auto usable = [&](int v) { return std::count(skip.begin(), skip.end(), v) == 0; };
+        CutPath best;
+        for (int a : rims[0])
+          for (int b : rims[1])
+            if (usable(a) && usable(b) && is_maximum_node(a) != is_maximum_node(b) &&
+                s.mesh_vertex[a] != s.mesh_vertex[b]) {
+              CutPath candidate = route(a, b, region);
+              if (candidate.cost < best.cost) best = std::move(candidate);
+            }
+        if (!best.vertices.empty()) {
+          seam.ends = {best.vertices.front(), best.vertices.back()};
+          seam.diagonals.push_back(add_split_diagonal(best));
+          return seam;
+        }
+        // Through a new node x: the interior vertex nearest to both ends
+        // (minimax), of the kind opposite to theirs.
+        std::vector<std::pair<int, double>> reached;
+        for (int a : rims[0])
+          for (int b : rims[1]) {
+            if (!usable(a) || !usable(b) || is_maximum_node(a) != is_maximum_node(b) ||
+                s.mesh_vertex[a] == s.mesh_vertex[b])
+              continue;
+            std::map<int, std::array<double, 2>> score;  // farthest, count
+            for (int t : {a, b}) {
+              search.run(t, -1, interior_step(-1, region), std::numeric_limits<size_t>::max(), &reached);
+              for (const auto& [v, d] : reached) {
+                auto& sc = score[v];
+                sc[0] = std::max(sc[0], d), sc[1] += 1;
+              }
+            }
+            std::vector<std::pair<double, int>> candidates;
+            for (const auto& [v, sc] : score)
+              if (sc[1] == 2 && !is_node[v]) candidates.push_back({sc[0], v});
+            std::sort(candidates.begin(), candidates.end());
+            if (candidates.size() > static_cast<size_t>(options.center_split_candidates))
+              candidates.resize(options.center_split_candidates);
+            const int8_t kind = is_maximum_node(a) ? -1 : 1;
+            for (const auto& [d, x] : candidates) {
+              const int mx = s.mesh_vertex[x];
+              const int8_t old_kind = mesh_kind[mx];
+              is_node[x] = 1, mesh_kind[mx] = kind;
+              CutPath to_a = route(x, a, region);
+              if (!to_a.vertices.empty()) {
+                const int id_a = add_split_diagonal(to_a);
+                CutPath to_b = route(x, b, region);
+                if (!to_b.vertices.empty()) {
+                  seam.diagonals = {id_a, add_split_diagonal(to_b)};
+                  seam.node = x;
+                  seam.ends = {a, b};
+                  return seam;
+                }
+                rip_up(id_a);
+              }
+              is_node[x] = 0, mesh_kind[mx] = old_kind;
+            }
+          }
+        return seam;
+      };
+      auto remove_seam = [&](const Seam& seam) {
+        for (int id : seam.diagonals) rip_up(id);
+        if (seam.node >= 0) is_node[seam.node] = 0, mesh_kind[s.mesh_vertex[seam.node]] = 0;
+      };
+      const std::vector<std::vector<int>> comps =
+          options.cut_annuli ? face_components() : std::vector<std::vector<int>>{};
+      for (size_t ci = 0; ci < comps.size(); ++ci) {
+        ctx.check_cancelled();
+        const Annulus ring = annulus(comps[ci]);
+        if (ring.rims[0].empty() || ring.rims[1].empty()) {
+          if (ring.euler == 0)
+            ctx.log().debug("msc: an annulus of {} faces has rims of {} and {} nodes", comps[ci].size(),
+                            ring.rims[0].size(), ring.rims[1].size());
+          continue;
+        }
+        const int region = static_cast<int>(ci);
+        for (int f : comps[ci]) face_region[f] = region;
+        Seam first;
+        std::vector<int> skip = ring.seam_ends;
+        if (skip.empty()) {
+          first = add_seam(ring.rims, {}, region);
+          skip = first.ends;
+        }
+        if (!skip.empty()) {
+          const Seam second = add_seam(ring.rims, skip, region);
+          if (second.diagonals.empty()) {
+            ctx.log().debug("msc: an annulus of {} faces (rims of {} and {} nodes) has {} seam from rim to rim",
+                            comps[ci].size(), ring.rims[0].size(), ring.rims[1].size(),
+                            first.diagonals.empty() ? "no" : "only one");
+            remove_seam(first);
+          } else {
+            out.split_diagonals += static_cast<int>(first.diagonals.size() + second.diagonals.size());
+            ++out.annuli_cut;
+          }
+        }
+        for (int f : comps[ci]) face_region[f] = -1;
+      }
+      if (out.annuli_cut > 0) ctx.log().info("msc: {} annuli cut into disks", out.annuli_cut);
+    }
     for (int pass = 0; pass < options.max_split_passes; ++pass) {
       ctx.check_cancelled();
       const std::vector<std::vector<int>> comps = face_components();
@@ -1040,10 +1268,7 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
                           comps[ci].size(), n);
         for (int f : comps[ci]) face_region[f] = -1;
         if (best.vertices.empty()) continue;
-        const int first = s.mesh_vertex[best.vertices.front()];
-        if (mesh_kind[first] > 0 || (mesh_kind[first] == 0 && fx.node[first] > 0))
-          std::reverse(best.vertices.begin(), best.vertices.end());  // diagonals run min -> max
-        add_diagonal(best, -1);
+        add_split_diagonal(best);
         ++added;
       }
       out.split_diagonals += added;

@@ -67,6 +67,9 @@ struct MscOptions {
   // extremum of the wave that passes the sanity filter (or its junction), is
   // not cut: the line ends at a node of the wave's grid.
   bool trim_free_ends = true;
+  // A region that is an annulus (a tube thinner than the charts round a
+  // hole or a handle) is cut into two disks by two seams from rim to rim.
+  bool cut_annuli = true;
 };
 
 enum class CriticalKind { Minimum, Saddle, Maximum };
@@ -156,6 +159,7 @@ struct QuasiDualComplex {
   int split_diagonals = 0;        // diagonals added to split 2m-gons into quads
   int merged_digons = 0;          // 2-corner regions merged by dropping a diagonal side
   int center_splits = 0;          // 2m-gons split into m quads at a new node inside
+  int annuli_cut = 0;             // annuli cut into two disks by two max-min seams
   int trimmed_free_ends = 0;      // feature lines cut back to a node of the wave
   int trimmed_edges = 0;          // feature edges left uncut by that
   std::vector<Separatrix> separatrices;

@@ -353,6 +353,47 @@ TEST(QuasiDual, HexagonWithoutDiagonalSplitsAtANewNode) {
   EXPECT_EQ(without.invalid_reasons[0], "6 corners instead of 4");
 }
 
+// An open tube with half a wave along its axis and none around it: each
+// rim is a feature loop with one maximum and one minimum, and no diagonal
+// crosses the wall, which is one annulus. Two seams from rim to rim cut it
+// into two quads; without them it stays invalid.
+TEST(QuasiDual, ATubeThinnerThanAChartIsCutIntoTwoQuads) {
+  const int around = 32, along = 16;
+  const double radius = 0.1, height = 0.5;
+  std::vector<Eigen::Vector3d> points;
+  for (int j = 0; j <= along; ++j)
+    for (int i = 0; i < around; ++i) {
+      const double a = 2 * kPi * i / around;
+      points.emplace_back(radius * std::cos(a), radius * std::sin(a), height * j / along);
+    }
+  auto id = [&](int i, int j) { return j * around + i % around; };
+  std::vector<std::array<int, 3>> triangles;
+  for (int j = 0; j < along; ++j)
+    for (int i = 0; i < around; ++i) {
+      triangles.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      triangles.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  Surface s = surface_as_is(mesh_from_triangles(points, triangles));
+  const FieldResult fr = boundary_features(s.mesh);
+  const WaveResult w = wave_from(s.mesh, [&](int v) {
+    return standing(kPi * s.mesh.point(s.mesh.vertex_handle(v))[2] / height, 0.0);
+  });
+  const QuasiDualComplex q = build_quasi_dual(s, fr, w, MscOptions{}, quiet_context());
+  EXPECT_EQ(q.annuli_cut, 1);
+  EXPECT_TRUE(q.invalid_regions.empty()) << q.invalid_reasons[0];
+  EXPECT_EQ(q.charts.size(), 2u);
+  expect_consistent(s.mesh, q);
+  for (const Chart& ch : q.charts)
+    for (int k = 0; k < 4; ++k)
+      EXPECT_NE(q.nodes[ch.corners[k]].is_maximum, q.nodes[ch.corners[(k + 1) % 4]].is_maximum);
+
+  MscOptions uncut;
+  uncut.cut_annuli = false;
+  const QuasiDualComplex without = build_quasi_dual(s, fr, w, uncut, quiet_context());
+  ASSERT_EQ(without.invalid_regions.size(), 1u);
+  EXPECT_EQ(without.invalid_reasons[0], "not a disk (Euler characteristic 0)");
+}
+
 TEST(QuasiDual, ConstantWaveIsConsistent) {
   ParamMesh pm = make_param_torus(24, 12, 0.0, 1);
   Surface s = surface_as_is(pm.mesh);
