@@ -12,11 +12,12 @@
 //    disjoint from the others (rip-up and reroute where earlier ones wall a
 //    cell in); a cell along a cut between consecutive feature extrema uses
 //    the cut itself.
-// 6. Charts: the face components between diagonals and cuts. Digons merge
-//    into a neighbour; 2m-gons split into quads by interior max-min
-//    diagonals, or at a new node inside joined to every other corner. Each
-//    region is checked (disk, one boundary loop, 4 distinct corners, 4
-//    whole sides).
+// 6. Charts: the face components between diagonals and cuts. Diagonals
+//    that end inside their region are dropped; digons merge into a
+//    neighbour; annuli are cut into two disks from rim to rim; 2m-gons
+//    split into quads by interior max-min diagonals, or at a new node inside
+//    joined to every other corner. Each region is checked (disk, one
+//    boundary loop, 4 distinct corners, 4 whole sides).
 #include <algorithm>
 #include <cmath>
 #include <deque>
@@ -24,6 +25,7 @@
 #include <map>
 #include <numeric>
 #include <queue>
+#include <set>
 #include <string>
 #include <utility>
 
@@ -911,6 +913,27 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
     return l;
   };
 
+  // 6a. A diagonal with one disk-shaped region on both sides ends inside
+  // it (the other diagonals of its end node could not be routed): a slit,
+  // which pinches the region's outline. It is dropped, and the node with it.
+  {
+    const std::vector<std::vector<int>> comps = face_components();
+    for (const std::vector<int>& faces : comps) {
+      int euler = 0;
+      const std::vector<Halfedge> border = region_border(faces, euler);
+      if (euler != 1) continue;
+      std::map<int, int> sides;  // diagonal edge -> border halfedges along it
+      for (const Halfedge& h : border)
+        if (diag_of_edge[h.edge] >= 0) ++sides[h.edge];
+      std::set<int> slits;
+      for (const auto& [e, n] : sides)
+        if (n == 2) slits.insert(diag_of_edge[e]);
+      for (int d : slits) rip_up(d);
+      out.dropped_slits += static_cast<int>(slits.size());
+    }
+    if (out.dropped_slits > 0) ctx.log().info("msc: {} diagonals ending inside their region dropped", out.dropped_slits);
+  }
+
   // 6a. A region with only 2 corners (a digon) lies between two quasi-dual
   // edges joining the same minimum and maximum: both arcs of its saddle
   // reached one extremum, or a cell's diagonal runs beside a feature segment
@@ -1120,7 +1143,7 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
           while (r < q + n && !doubled(r)) ++r;  // the far rim, q..r
           size_t t = r;
           while (t < r + n && doubled(t)) ++t;  // the crossing back, r..t
-          if (t - r != q - p || loop[p % n].from != loop[(t - 1) % n].to || (t - p) % n == 0 ||
+          if (t > p + n || t - r != q - p || loop[p % n].from != loop[(t - 1) % n].to || (t - p) % n == 0 ||
               loop[(q - 1) % n].to != loop[r % n].from)
             return out_annulus;
           out_annulus.rims[0] = nodes_of(loop, q, r - q);

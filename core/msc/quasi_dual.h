@@ -157,6 +157,7 @@ struct QuasiDualComplex {
   int failed_diagonals = 0;       // cells whose diagonal could not be routed
   int ripped_up_diagonals = 0;    // diagonals routed again around a walled-in cell
   int split_diagonals = 0;        // diagonals added to split 2m-gons into quads
+  int dropped_slits = 0;          // diagonals with one region on both sides, dropped
   int merged_digons = 0;          // 2-corner regions merged by dropping a diagonal side
   int center_splits = 0;          // 2m-gons split into m quads at a new node inside
   int annuli_cut = 0;             // annuli cut into two disks by two max-min seams

@@ -394,6 +394,43 @@ TEST(QuasiDual, ATubeThinnerThanAChartIsCutIntoTwoQuads) {
   EXPECT_EQ(without.invalid_reasons[0], "not a disk (Euler characteristic 0)");
 }
 
+// A random low-frequency wave on a coarse jittered torus (seed 67 of a
+// search): one diagonal ends inside the region on both its sides, which
+// pinches that region's outline. Dropped, it leaves valid charts.
+TEST(QuasiDual, ADiagonalEndingInsideItsRegionIsDropped) {
+  const RandomTorusWave r = random_torus_wave(12, 6, 67);
+  Surface s = surface_as_is(r.torus.mesh);
+  MscOptions options;
+  options.persistence = 0;
+  const QuasiDualComplex q = build_quasi_dual(s, FieldResult{}, r.wave, options, quiet_context());
+  EXPECT_EQ(q.dropped_slits, 1);
+  EXPECT_TRUE(q.invalid_regions.empty()) << q.invalid_reasons[0];
+  EXPECT_EQ(q.charts.size(), 10u);
+  expect_consistent(s.mesh, q);
+}
+
+// Random waves without simplification, 200 on each of two tori: every
+// complex is consistent (charts valid or reported), whatever its defects.
+// An annulus outline once sent the seam search past the end of its loop.
+TEST(QuasiDual, RandomWavesGiveConsistentComplexes) {
+  int slits = 0, annuli = 0;
+  for (const auto& [major, minor] : {std::pair{12, 6}, std::pair{24, 12}})
+    for (unsigned seed = 1; seed <= 200; ++seed) {
+      SCOPED_TRACE(testing::Message() << major << " x " << minor << ", seed " << seed);
+      const RandomTorusWave r = random_torus_wave(major, minor, seed);
+      Surface s = surface_as_is(r.torus.mesh);
+      MscOptions options;
+      options.persistence = 0;
+      const QuasiDualComplex q = build_quasi_dual(s, FieldResult{}, r.wave, options, quiet_context());
+      expect_consistent(s.mesh, q);
+      slits += q.dropped_slits;
+      annuli += q.annuli_cut;
+    }
+  // Both repairs are exercised.
+  EXPECT_GT(slits, 0);
+  EXPECT_GT(annuli, 0);
+}
+
 TEST(QuasiDual, ConstantWaveIsConsistent) {
   ParamMesh pm = make_param_torus(24, 12, 0.0, 1);
   Surface s = surface_as_is(pm.mesh);
