@@ -913,9 +913,17 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
     return l;
   };
 
+  // Whether a node (a cut vertex) is a maximum: an extremum of the wave, or
+  // a node of a feature line.
+  auto is_maximum_node = [&](int cut_vertex) {
+    const int mv = s.mesh_vertex[cut_vertex];
+    return mesh_kind[mv] > 0 || (mesh_kind[mv] == 0 && fx.node[mv] > 0);
+  };
+
   // 6a. A diagonal with one disk-shaped region on both sides ends inside
   // it (the other diagonals of its end node could not be routed): a slit,
-  // which pinches the region's outline. It is dropped, and the node with it.
+  // which pinches the region's outline. It is dropped; its end node is
+  // then no chart's corner.
   {
     const std::vector<std::vector<int>> comps = face_components();
     for (const std::vector<int>& faces : comps) {
@@ -934,7 +942,7 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
     if (out.dropped_slits > 0) ctx.log().info("msc: {} diagonals ending inside their region dropped", out.dropped_slits);
   }
 
-  // 6a. A region with only 2 corners (a digon) lies between two quasi-dual
+  // 6b. A region with only 2 corners (a digon) lies between two quasi-dual
   // edges joining the same minimum and maximum: both arcs of its saddle
   // reached one extremum, or a cell's diagonal runs beside a feature segment
   // between the same nodes. The two sides are parallel copies of one edge,
@@ -978,11 +986,7 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
     if (out.merged_digons > 0) ctx.log().info("msc: {} digon regions merged into their neighbours", out.merged_digons);
   }
 
-  // 6b. A multi-saddle of multiplicity m - 1 (ALGORITHM.md §6.5), and two
-  // charts whose shared diagonal could not be routed, leave a disk with 2m
-  // alternating max/min corners. Split it by interior max-min diagonals,
-  // one quad at a time, the shortest first, or, when there is none, into m
-  // quads at a new node inside.
+  // 6c and 6d add diagonals through the interior of one region at a time.
   {
     std::vector<int> face_region(nf, -1);
     // Steps through the region's interior towards `target` (-1: none).
@@ -995,6 +999,29 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
     };
     // Shortest path from a to b through the region's interior; empty if none.
     auto route = [&](int a, int b, int region) { return search.run(a, b, interior_step(b, region)); };
+    // Up to center_split_candidates interior vertices that every target
+    // reaches through the region, nearest to all of them first (the
+    // farthest target, then the sum of the distances).
+    auto nearest_common_vertices = [&](const std::vector<int>& targets, int region) {
+      std::vector<std::pair<int, double>> reached;
+      std::map<int, std::array<double, 3>> score;  // farthest, sum, targets reaching it
+      for (int t : targets) {
+        search.run(t, -1, interior_step(-1, region), std::numeric_limits<size_t>::max(), &reached);
+        for (const auto& [v, d] : reached) {
+          auto& sc = score[v];
+          sc[0] = std::max(sc[0], d), sc[1] += d, sc[2] += 1;
+        }
+      }
+      std::vector<std::pair<std::pair<double, double>, int>> ranked;
+      for (const auto& [v, sc] : score)
+        if (sc[2] == static_cast<double>(targets.size())) ranked.push_back({{sc[0], sc[1]}, v});
+      std::sort(ranked.begin(), ranked.end());
+      if (ranked.size() > static_cast<size_t>(options.center_split_candidates))
+        ranked.resize(options.center_split_candidates);
+      std::vector<int> vertices;
+      for (const auto& r : ranked) vertices.push_back(r.second);
+      return vertices;
+    };
     // A 2m-gon with no interior max-min path (one of its corners is walled
     // in on that side) still splits into m quads at a new node inside it,
     // joined to every other corner: the paths to the corners of one parity
@@ -1003,27 +1030,10 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
     // it cannot be made disjoint.
     auto split_at_center = [&](const RegionShape& shape, int region) {
       const int n = static_cast<int>(shape.corner_pos.size());
-      std::vector<std::pair<int, double>> reached;
       for (int parity = 0; parity < 2; ++parity) {
         std::vector<int> targets;
         for (int i = parity; i < n; i += 2) targets.push_back(shape.loop[shape.corner_pos[i]].from);
-        // Per interior vertex: (farthest target, sum, targets reaching it).
-        std::map<int, std::array<double, 3>> score;
-        for (int t : targets) {
-          search.run(t, -1, interior_step(-1, region), std::numeric_limits<size_t>::max(), &reached);
-          for (const auto& [v, d] : reached) {
-            auto& sc = score[v];
-            sc[0] = std::max(sc[0], d), sc[1] += d, sc[2] += 1;
-          }
-        }
-        std::vector<std::pair<std::pair<double, double>, int>> candidates;
-        for (const auto& [v, sc] : score)
-          if (sc[2] == static_cast<double>(targets.size())) candidates.push_back({{sc[0], sc[1]}, v});
-        std::sort(candidates.begin(), candidates.end());
-        if (candidates.size() > static_cast<size_t>(options.center_split_candidates))
-          candidates.resize(options.center_split_candidates);
-        for (const auto& cand : candidates) {
-          const int x = cand.second;
+        for (int x : nearest_common_vertices(targets, region)) {
           is_node[x] = 1;
           std::vector<int> added_ids;
           bool ok = true;
@@ -1042,16 +1052,12 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
       }
       return false;
     };
-    auto is_maximum_node = [&](int cut_vertex) {
-      const int mv = s.mesh_vertex[cut_vertex];
-      return mesh_kind[mv] > 0 || (mesh_kind[mv] == 0 && fx.node[mv] > 0);
-    };
     auto add_split_diagonal = [&](CutPath& path) {
       if (is_maximum_node(path.vertices.front()))
         std::reverse(path.vertices.begin(), path.vertices.end());  // diagonals run min -> max
       return add_diagonal(path, -1);
     };
-    // 6b'. An annulus (Euler characteristic 0: a tube round a hole or a
+    // 6c. An annulus (Euler characteristic 0: a tube round a hole or a
     // handle thinner than the charts, its two rims feature loops or
     // diagonals) has no 4-sided outline. Two disjoint seams from one rim to
     // the other cut it into two disks whose corners alternate as a chart's
@@ -1179,32 +1185,16 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
           seam.diagonals.push_back(add_split_diagonal(best));
           return seam;
         }
-        // Through a new node x: the interior vertex nearest to both ends
-        // (minimax), of the kind opposite to theirs.
-        std::vector<std::pair<int, double>> reached;
+        // Through a new node x, of the kind opposite to the ends': the
+        // interior vertex nearest to both.
         for (int a : rims[0])
           for (int b : rims[1]) {
             if (!usable(a) || !usable(b) || is_maximum_node(a) != is_maximum_node(b) ||
                 s.mesh_vertex[a] == s.mesh_vertex[b])
               continue;
-            std::map<int, std::array<double, 2>> score;  // farthest, count
-            for (int t : {a, b}) {
-              search.run(t, -1, interior_step(-1, region), std::numeric_limits<size_t>::max(), &reached);
-              for (const auto& [v, d] : reached) {
-                auto& sc = score[v];
-                sc[0] = std::max(sc[0], d), sc[1] += 1;
-              }
-            }
-            std::vector<std::pair<double, int>> candidates;
-            for (const auto& [v, sc] : score)
-              if (sc[1] == 2 && !is_node[v]) candidates.push_back({sc[0], v});
-            std::sort(candidates.begin(), candidates.end());
-            if (candidates.size() > static_cast<size_t>(options.center_split_candidates))
-              candidates.resize(options.center_split_candidates);
             const int8_t kind = is_maximum_node(a) ? -1 : 1;
-            for (const auto& [d, x] : candidates) {
+            for (int x : nearest_common_vertices({a, b}, region)) {
               const int mx = s.mesh_vertex[x];
-              const int8_t old_kind = mesh_kind[mx];
               is_node[x] = 1, mesh_kind[mx] = kind;
               CutPath to_a = route(x, a, region);
               if (!to_a.vertices.empty()) {
@@ -1218,7 +1208,7 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
                 }
                 rip_up(id_a);
               }
-              is_node[x] = 0, mesh_kind[mx] = old_kind;
+              is_node[x] = 0, mesh_kind[mx] = 0;
             }
           }
         return seam;
@@ -1262,6 +1252,11 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
       }
       if (out.annuli_cut > 0) ctx.log().info("msc: {} annuli cut into disks", out.annuli_cut);
     }
+    // 6d. A multi-saddle of multiplicity m - 1 (ALGORITHM.md §6.5), and two
+    // charts whose shared diagonal could not be routed, leave a disk with 2m
+    // alternating max/min corners. Split it by interior max-min diagonals,
+    // one quad at a time, the shortest first, or, when there is none, into m
+    // quads at a new node inside.
     for (int pass = 0; pass < options.max_split_passes; ++pass) {
       ctx.check_cancelled();
       const std::vector<std::vector<int>> comps = face_components();
@@ -1308,7 +1303,7 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
       node_of_mesh_vertex[mv] = static_cast<int>(out.nodes.size());
       QuasiDualNode n;
       n.vertex = mv;
-      n.is_maximum = mesh_kind[mv] > 0 || (mesh_kind[mv] == 0 && fx.node[mv] > 0);
+      n.is_maximum = is_maximum_node(cut_vertex);
       out.nodes.push_back(n);
     }
     return node_of_mesh_vertex[mv];

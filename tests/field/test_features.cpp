@@ -112,8 +112,8 @@ TEST(Features, ANetworkInsideABoxSmallerThanOneChartIsDropped) {
 
 TEST(Features, TheRimsOfAThinCylinderGoWhenTheyFitInAChart) {
   // A cylinder of radius 0.1: each cap's rim is a loop 0.63 long whose box
-  // has a diagonal of 0.28. A chart of 0.5 cannot follow it (it would wall
-  // a chart into an annulus) and drops it; a chart of 0.25 keeps both.
+  // has a diagonal of 0.28. A chart of 0.5 drops both; a chart of 0.25
+  // keeps both.
   const Surface s = surface_as_is(make_cylinder(0.1, 2.0, 32, 20, 2));
   FieldOptions opt;
   opt.target_mu = opt.target_eta = 0.5;
