@@ -58,16 +58,24 @@ SideClasses side_classes(const TriMesh& mesh, const ChartParameterization& param
   return out;
 }
 
-SideCounts counts_at(const ChartParameterization& param, const SideClasses& sc, double scale) {
+std::vector<int> class_counts_at(const SideClasses& sc, double scale) {
   std::vector<int> class_count(sc.mean_ratio.size());
   for (size_t cl = 0; cl < class_count.size(); ++cl)
     class_count[cl] = std::max(1, static_cast<int>(std::lround(std::min(scale * sc.mean_ratio[cl], 1e6))));
+  return class_count;
+}
+
+SideCounts counts_of(const ChartParameterization& param, const SideClasses& sc, const std::vector<int>& class_count) {
   SideCounts out;
   out.edge_count.resize(sc.class_of_edge.size());
   for (size_t e = 0; e < sc.class_of_edge.size(); ++e) out.edge_count[e] = class_count[sc.class_of_edge[e]];
   for (const Chart& ch : param.complex.charts)
     out.quads += int64_t(out.edge_count[ch.sides[0]]) * out.edge_count[ch.sides[1]];
   return out;
+}
+
+SideCounts counts_at(const ChartParameterization& param, const SideClasses& sc, double scale) {
+  return counts_of(param, sc, class_counts_at(sc, scale));
 }
 
 }  // namespace
@@ -88,10 +96,39 @@ SideCounts fit_side_counts(const TriMesh& mesh, const ChartParameterization& par
     const double mid = 0.5 * (lo + hi);
     (counts_at(param, sc, mid).quads < target_quads ? lo : hi) = mid;
   }
-  SideCounts above = counts_at(param, sc, hi);
-  if (lo <= 0) return above;
-  SideCounts below = counts_at(param, sc, lo);
-  return std::llabs(below.quads - target_quads) < std::llabs(above.quads - target_quads) ? below : above;
+  // One scale rounds every class at once, and a class whose strip crosses
+  // many charts moves the total by hundreds of quads where it flips (fandisk
+  // at 2000 quads: 1649 or more than 2350). From below, round up one class
+  // at a time, those nearest to rounding up first, while that brings the
+  // total closer to the target.
+  std::vector<int> count = class_counts_at(sc, lo);
+  const auto& charts = param.complex.charts;
+  std::vector<std::vector<int>> charts_of_class(count.size());
+  for (size_t c = 0; c < charts.size(); ++c)
+    for (int k = 0; k < 2; ++k)
+      if (k == 0 || sc.class_of_edge[charts[c].sides[1]] != sc.class_of_edge[charts[c].sides[0]])
+        charts_of_class[sc.class_of_edge[charts[c].sides[k]]].push_back(int(c));
+  int64_t total = counts_of(param, sc, count).quads;
+  auto chart_quads = [&](const Chart& ch) {
+    return int64_t(count[sc.class_of_edge[ch.sides[0]]]) * count[sc.class_of_edge[ch.sides[1]]];
+  };
+  std::vector<int> order(count.size());
+  std::iota(order.begin(), order.end(), 0);
+  auto shortfall = [&](int cl) { return double(count[cl]) + 0.5 - hi * sc.mean_ratio[cl]; };
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return shortfall(a) < shortfall(b); });
+  for (int cl : order) {
+    if (total >= target_quads) break;
+    int64_t before = 0, after = 0;
+    for (int c : charts_of_class[cl]) before += chart_quads(charts[c]);
+    ++count[cl];
+    for (int c : charts_of_class[cl]) after += chart_quads(charts[c]);
+    const int64_t next = total + after - before;
+    if (std::llabs(next - target_quads) < std::llabs(total - target_quads))
+      total = next;
+    else
+      --count[cl];
+  }
+  return counts_of(param, sc, count);
 }
 
 SideCounts uniform_side_counts(const ChartParameterization& param, int s) {

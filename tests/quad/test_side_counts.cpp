@@ -74,7 +74,7 @@ TEST(SideCounts, FitLandsOnTheClosestReachableTotal) {
   for (int64_t target : {40, 200, 1000, 5000}) {
     const SideCounts c = fit_side_counts(hc.surface.mesh, p, target);
     EXPECT_LE(std::llabs(c.quads - target), target / 5) << "target " << target;
-    // No scale gives a total closer to the target.
+    // No single scale gives a total closer to the target.
     for (double scale = 0.05; scale < 60; scale *= 1.01)
       EXPECT_GE(std::llabs(side_counts(hc.surface.mesh, p, scale).quads - target),
                 std::llabs(c.quads - target))
@@ -83,6 +83,29 @@ TEST(SideCounts, FitLandsOnTheClosestReachableTotal) {
   }
   // Fewer quads than charts: every count is 1.
   EXPECT_EQ(fit_side_counts(hc.surface.mesh, p, 10).quads, 40);
+}
+
+TEST(SideCounts, FitRoundsStripsOneAtATimeBetweenTheTotalsOfOneScale) {
+  // 40 charts in 5 columns of 8: a column strip moves the total by 8 times
+  // its rows' count, a row strip by 5 times its columns'. One scale gives 40
+  // round(2k) round(1.25k) and jumps from 1800 (9 x 5 per chart) to 2160;
+  // rounding strips one at a time lands within one strip's step (45).
+  HandCase hc = testing::make_grid_case(40, 40, 1.0, 1.0, 5, 8, 0.1, 0.1);
+  const ChartParameterization p = param_of(hc);
+  int64_t best_of_one_scale = 0;
+  for (double scale = 0.05; scale < 60; scale *= 1.001) {
+    const int64_t q = side_counts(hc.surface.mesh, p, scale).quads;
+    if (std::llabs(q - 1980) < std::llabs(best_of_one_scale - 1980)) best_of_one_scale = q;
+  }
+  EXPECT_EQ(std::llabs(best_of_one_scale - 1980), 180);
+  const SideCounts c = fit_side_counts(hc.surface.mesh, p, 1980);
+  EXPECT_LE(std::llabs(c.quads - 1980), 45 / 2 + 1);
+  const QuadResult r = extract(hc, p, c);
+  EXPECT_EQ(r.mesh.n_faces(), static_cast<size_t>(c.quads));
+  for (const Chart& ch : p.complex.charts) {
+    EXPECT_EQ(c.edge_count[ch.sides[0]], c.edge_count[ch.sides[2]]);
+    EXPECT_EQ(c.edge_count[ch.sides[1]], c.edge_count[ch.sides[3]]);
+  }
 }
 
 TEST(SideCounts, UniformIsThePapersSubdivision) {
