@@ -222,6 +222,7 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
       t.figure("refinement_rounds", art.fields.refinement_rounds);
       t.figure("curl_before", art.fields.sizes.curl_before);
       t.figure("curl_after", art.fields.sizes.curl_after);
+      t.figure("corner_spacing_mismatch", art.fields.sizes.spacing_mismatch_after);
       t.done();
     }
     {

@@ -103,7 +103,11 @@ FieldResult compute_fields(Surface& surface, const wavequad::v1::Constraints& co
     ctx.check_cancelled();
     ctx.progress(base + 0.5 * span, "size field");
     SizeProblem problem = build_size_problem(rc, surface, r.tangents, r.frames, r.curvature);
+    problem.phase_chains = phase_chains(m, r.features);
     r.sizes = optimize_size_field(m, r.frames, problem, opt, ctx);
+    ctx.log().debug("fields: corner spacing fitted on {} of {} lines, largest mismatch {:.3f} -> {:.3f} chart sides",
+                    r.sizes.spacing_fitted_lines, r.sizes.spacing_lines, r.sizes.spacing_mismatch_before,
+                    r.sizes.spacing_mismatch_after);
     if (round >= max_rounds) break;
 
     // Refinement: every edge at most min(mu, eta) / k_s long.

@@ -100,6 +100,22 @@ struct FieldOptions {
   // Without user size constraints, scale mu and eta by one factor so that
   // the integral of 1/(mu eta), the chart count, is area/(target_mu target_eta).
   bool normalize_chart_density = true;
+  // Corner spacing (ALGORITHM.md §5 pitfalls): the wave has an extremum at
+  // every corner, so a feature line between two corners must hold a whole
+  // number of chart sides along it (a closed line, or one from a corner back
+  // to itself, an even number), or the wave compresses between them. The
+  // size field's largest mismatch is always measured. With the fit, each
+  // such line's sizes along it are scaled to the nearest whole count (the
+  // smaller change within max_spacing_stretch of growth and
+  // max_spacing_shrink of shrinking; others are left alone) through rows of
+  // weight spacing_weight (times the system's diagonal there), and the
+  // fields are solved again. Off by default: at 2000 quads it takes
+  // fandisk's corners within 90 +- 10 degrees from 54 % to 65 % (and 47K to
+  // 61K vertices), but casting and Chassis then end with invalid charts.
+  bool fit_corner_spacing = false;
+  double spacing_weight = 1.0;
+  double max_spacing_stretch = 2.5;
+  double max_spacing_shrink = 2.5;
 };
 
 // Sets options.target_mu/target_eta from constraints.targets (size, size_xy
@@ -169,6 +185,11 @@ struct SizeField {
   // Energy terms of eq. 14 before and after the optimization.
   double curl_before = 0, curl_after = 0;
   double size_term = 0, smooth_term = 0, aniso_term = 0;
+  // Corner spacing: lines with fixed ends, lines fitted, and the largest
+  // |P - round(P)| over them (P: chart sides a line holds; even counts for
+  // closed lines) before and after the fit (FieldOptions).
+  int spacing_lines = 0, spacing_fitted_lines = 0;
+  double spacing_mismatch_before = 0, spacing_mismatch_after = 0;
 };
 
 struct FieldResult {

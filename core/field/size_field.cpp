@@ -238,7 +238,6 @@ SizeField optimize_size_field(const TriMesh& m, const EdgeFrames& fr, const Size
                   SparseSolver::backend());
   if (!x.allFinite()) throw NumericalFailure("fields: the size-field solve produced non-finite values");
 
-  SizeField sf;
   double lo = std::log(opt.min_chart_size), hi = std::log(opt.max_chart_size);
   if (opt.max_size_deviation > 0 && std::isfinite(opt.max_size_deviation)) {
     double smallest = std::log(std::min(opt.target_mu, opt.target_eta));
@@ -251,37 +250,129 @@ SizeField optimize_size_field(const TriMesh& m, const EdgeFrames& fr, const Size
     lo = std::max(lo, smallest - spread);
     hi = std::min(hi, largest + spread);
   }
-  sf.log_mu.resize(ne);
-  sf.log_eta.resize(ne);
-  for (int e = 0; e < ne; ++e)
-    for (int slot = 0; slot < 2; ++slot) {
-      double val = 0;
-      for (int side = 0; side < 2; ++side)
-        val += 0.5 * x[col(ends[e][side], slot ^ (fr.matching[e][side] & 1))];
-      (slot == 0 ? sf.log_mu : sf.log_eta)[e] = std::min(std::max(val, lo), hi);
-    }
-  // The chart count is the integral of 1/(mu eta) (ALGORITHM.md 8a), and the
-  // curl rows leave the level of log mu, log eta free: the weak prior fixes
-  // the mean of the logs, which by Jensen gives more charts than the targets
-  // ask wherever the sizes vary. Without user sizes, shift both logs by one
-  // constant (the curl is unchanged) so the chart density integrates to
-  // area / (target_mu target_eta).
-  if (opt.normalize_chart_density && prob.sizes.empty()) {
-    double density = 0, area = 0;
-    for (auto f : m.faces()) {
-      const double a = face_area(m, f) / 3;
-      for (auto e : m.fe_range(f)) {
-        density += a * std::exp(-sf.log_mu[e.idx()] - sf.log_eta[e.idx()]);
-        area += a;
+  // The edge log sizes of a solution, clamped, and the density shift below.
+  double shift = 0;
+  auto edge_sizes = [&](const Eigen::VectorXd& sol, bool fixed_shift) {
+    SizeField out;
+    out.log_mu.resize(ne);
+    out.log_eta.resize(ne);
+    for (int e = 0; e < ne; ++e)
+      for (int slot = 0; slot < 2; ++slot) {
+        double val = 0;
+        for (int side = 0; side < 2; ++side)
+          val += 0.5 * sol[col(ends[e][side], slot ^ (fr.matching[e][side] & 1))];
+        (slot == 0 ? out.log_mu : out.log_eta)[e] = std::min(std::max(val, lo), hi);
+      }
+    // The chart count is the integral of 1/(mu eta) (ALGORITHM.md 8a), and
+    // the curl rows leave the level of log mu, log eta free: the weak prior
+    // fixes the mean of the logs, which by Jensen gives more charts than the
+    // targets ask wherever the sizes vary. Without user sizes, shift both
+    // logs by one constant (the curl is unchanged) so the chart density
+    // integrates to area / (target_mu target_eta).
+    if (!fixed_shift) {
+      shift = 0;
+      if (opt.normalize_chart_density && prob.sizes.empty()) {
+        double density = 0, area = 0;
+        for (auto f : m.faces()) {
+          const double a = face_area(m, f) / 3;
+          for (auto e : m.fe_range(f)) {
+            density += a * std::exp(-out.log_mu[e.idx()] - out.log_eta[e.idx()]);
+            area += a;
+          }
+        }
+        if (density > 0 && area > 0 && std::isfinite(density))
+          shift = 0.5 * std::log(density * opt.target_mu * opt.target_eta / area);
       }
     }
-    if (density > 0 && area > 0 && std::isfinite(density)) {
-      const double shift = 0.5 * std::log(density * opt.target_mu * opt.target_eta / area);
+    if (shift != 0)
       for (int e = 0; e < ne; ++e) {
-        sf.log_mu[e] = std::min(std::max(sf.log_mu[e] + shift, lo), hi);
-        sf.log_eta[e] = std::min(std::max(sf.log_eta[e] + shift, lo), hi);
+        out.log_mu[e] = std::min(std::max(out.log_mu[e] + shift, lo), hi);
+        out.log_eta[e] = std::min(std::max(out.log_eta[e] + shift, lo), hi);
+      }
+    return out;
+  };
+  SizeField sf = edge_sizes(x, false);
+
+  // Corner spacing (FieldOptions::fit_corner_spacing): per line the chart
+  // sides P it holds along it, whole numbers wanted.
+  std::vector<double> edge_len(ne);
+  for (auto e : m.edges()) edge_len[e.idx()] = m.calc_edge_length(e);
+  auto along_slot = [&](int e) {
+    return std::abs(std::cos(fr.angle[e])) >= std::abs(std::sin(fr.angle[e])) ? 0 : 1;
+  };
+  auto sides_held = [&](const SizeField& f, const PhaseChain& c) {
+    double p = 0;
+    for (int e : c.edges)
+      p += edge_len[e] * (std::abs(std::cos(fr.angle[e])) / f.mu(e) + std::abs(std::sin(fr.angle[e])) / f.eta(e));
+    return p;
+  };
+  auto wanted_sides = [](double p, bool closed) {
+    return closed ? std::max(2.0, 2 * std::round(p / 2)) : std::max(1.0, std::round(p));
+  };
+  auto largest_mismatch = [&](const SizeField& f) {
+    double worst = 0;
+    for (const PhaseChain& c : prob.phase_chains) {
+      const double p = sides_held(f, c);
+      worst = std::max(worst, std::abs(p - wanted_sides(p, c.closed)));
+    }
+    return worst;
+  };
+  std::vector<EdgeLogTarget> spacing_targets;
+  sf.spacing_lines = static_cast<int>(prob.phase_chains.size());
+  sf.spacing_mismatch_before = sf.spacing_mismatch_after = largest_mismatch(sf);
+  if (opt.fit_corner_spacing && !prob.phase_chains.empty()) {
+    int fitted = 0;
+    for (const PhaseChain& c : prob.phase_chains) {
+      const double p = sides_held(sf, c);
+      // Fewer sides stretch the sizes along the line, more shrink them; a
+      // shrink costs refinement (its square in vertices), so it has its own
+      // limit. The smaller change of the two allowed wins.
+      const double step = c.closed ? 2 : 1;
+      const double down = std::floor(p / step) * step, up = down + step;
+      const double stretch_down = down > 0 ? p / down : HUGE_VAL, shrink_up = up / p;
+      const bool down_ok = stretch_down <= opt.max_spacing_stretch;
+      const bool up_ok = shrink_up <= opt.max_spacing_shrink;
+      if (!(p > 0) || (!down_ok && !up_ok)) continue;
+      const double stretch = down_ok && (!up_ok || stretch_down <= shrink_up) ? stretch_down : 1 / shrink_up;
+      ++fitted;
+      for (int e : c.edges) {
+        const int slot = along_slot(e);
+        // In the unshifted logs of the solve; the shift is applied again after.
+        const double now = (slot == 0 ? sf.log_mu : sf.log_eta)[e] - shift;
+        // The curl rows stiffen as 1/h^2: the weight is relative to the
+        // system's diagonal at the edge's ends.
+        double diag = 0;
+        for (int side = 0; side < 2; ++side) {
+          const int c = col(ends[e][side], slot ^ (fr.matching[e][side] & 1));
+          diag += 0.5 * normal.coeff(c, c);
+        }
+        spacing_targets.push_back({e, slot, now + std::log(stretch), opt.spacing_weight * diag});
       }
     }
+    if (!spacing_targets.empty()) {
+      // Rows on slots the prior already couples: the pattern, and with it the
+      // analysis, stays.
+      for (const EdgeLogTarget& t : spacing_targets) {
+        int cols[2];
+        for (int side = 0; side < 2; ++side) cols[side] = col(ends[t.edge][side], t.slot ^ (fr.matching[t.edge][side] & 1));
+        for (int i = 0; i < 2; ++i) {
+          for (int j = 0; j < 2; ++j) normal.coeffRef(cols[i], cols[j]) += 0.25 * t.weight;
+          atb[cols[i]] += 0.5 * t.weight * t.log_size;
+        }
+      }
+      ctx.check_cancelled();
+      solver.factorize(normal, "size field (corner spacing)");
+      x = solver.solve(atb);
+      if (!x.allFinite()) throw NumericalFailure("fields: the size-field solve produced non-finite values");
+      const double before = sf.spacing_mismatch_before;
+      // The spacing rows now fix the level of the logs; the density shift
+      // stays the first solve's, which their targets include.
+      sf = edge_sizes(x, true);
+      sf.spacing_lines = static_cast<int>(prob.phase_chains.size());
+      sf.spacing_mismatch_before = before;
+      sf.spacing_mismatch_after = largest_mismatch(sf);
+    }
+    sf.spacing_fitted_lines = fitted;
   }
   // Energy terms at the solution, and the curl with uniform sizes before.
   Eigen::VectorXd res = a * x - b;
@@ -292,7 +383,31 @@ SizeField optimize_size_field(const TriMesh& m, const EdgeFrames& fr, const Size
   for (int r : size_rows) sf.size_term += res[r] * res[r];
   for (int r : aniso_rows) sf.aniso_term += res[r] * res[r];
   for (int r : smooth_rows) sf.smooth_term += res[r] * res[r];
+  for (const EdgeLogTarget& t : spacing_targets) {
+    double val = 0;
+    for (int side = 0; side < 2; ++side) val += 0.5 * x[col(ends[t.edge][side], t.slot ^ (fr.matching[t.edge][side] & 1))];
+    sf.size_term += t.weight * (val - t.log_size) * (val - t.log_size);
+  }
   return sf;
+}
+
+std::vector<PhaseChain> phase_chains(const TriMesh& m, const FeatureSet& fs) {
+  std::vector<PhaseChain> out;
+  for (const FeaturePolyline& pl : fs.polylines) {
+    const auto& v = pl.vertices;
+    if (v.size() < 2) continue;
+    const bool loop = pl.closed || v.front() == v.back();
+    if (!loop && !(fs.vertex_is_corner[v.front()] && fs.vertex_is_corner[v.back()])) continue;
+    PhaseChain c;
+    c.closed = loop;
+    const size_t n = pl.closed ? v.size() : v.size() - 1;
+    for (size_t i = 0; i < n; ++i) {
+      auto h = m.find_halfedge(TriMesh::VertexHandle(v[i]), TriMesh::VertexHandle(v[(i + 1) % v.size()]));
+      if (h.is_valid()) c.edges.push_back(m.edge_handle(h).idx());
+    }
+    if (!c.edges.empty()) out.push_back(std::move(c));
+  }
+  return out;
 }
 
 double phase_closure_rms(const TriMesh& m, const EdgeFrames& fr, const SizeField& sf) {

@@ -23,6 +23,14 @@ struct EdgeRatioTarget {
   double weight = 0.3;  // w_a of this row
 };
 
+// A feature line whose ends fix the wave's phase: between two corners
+// (closed = false) or closed (closed = true, also a line from a corner back
+// to itself). Its edges in order.
+struct PhaseChain {
+  std::vector<int> edges;
+  bool closed = false;
+};
+
 struct SizeProblem {
   std::vector<EdgeLogTarget> sizes;    // user size constraints (eq. 11)
   std::vector<EdgeRatioTarget> ratios; // anisotropy (eq. 13)
@@ -31,7 +39,11 @@ struct SizeProblem {
   // like the mean row of ALGORITHM.md §4 does, and keeps the normal
   // equations sparse where a mean row would fill them.
   std::vector<uint8_t> prior_parity;  // per edge: target_mu applies to eta~ when 1
+  std::vector<PhaseChain> phase_chains;  // FieldOptions::fit_corner_spacing
 };
+
+// The feature lines of `features` whose ends fix the wave's phase.
+std::vector<PhaseChain> phase_chains(const TriMesh& mesh, const FeatureSet& features);
 
 // The anisotropy rows by default: every edge prefers gamma = target_mu /
 // target_eta with weight w_a (isotropy when the targets agree), with the

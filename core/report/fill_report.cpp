@@ -40,6 +40,8 @@ void fill_fields(const Surface* surface, const FieldResult& f, v1::FieldStageRep
   r.set_size_term(f.sizes.size_term);
   r.set_smooth_term(f.sizes.smooth_term);
   r.set_aniso_term(f.sizes.aniso_term);
+  r.set_corner_spaced_lines(f.sizes.spacing_lines);
+  r.set_corner_spacing_mismatch(f.sizes.spacing_mismatch_after);
   std::vector<double> mu, eta;
   for (double x : f.sizes.log_mu) mu.push_back(std::exp(x));
   for (double x : f.sizes.log_eta) eta.push_back(std::exp(x));

@@ -6,6 +6,7 @@
 #include <random>
 
 #include "core/field/cross_field.h"
+#include "core/field/fields.h"
 #include "core/field/field_constraints.h"
 #include "core/field/frames.h"
 #include "core/field/geometry.h"
@@ -175,6 +176,9 @@ TEST(SizeField, UserSizesInARegionAreMetAndConvertedFromQuadSizes) {
   opt.refine = false;
   opt.subdivision = 2;  // chart = 2 x quad size
   opt.w_aniso = 0;
+  // The unit square's sides hold 12.5 charts of 0.08: the corner-spacing
+  // fit would make it 12 or 13 (its own tests are below).
+  opt.fit_corner_spacing = false;
   StageContext ctx;
   FieldResult r = compute_fields(s, c, opt, ctx);
   // The frame is constant (the square's boundary); the sizes along e_x and
@@ -227,6 +231,80 @@ TEST(SizeField, CurvatureRatioMakesTheCylinderAnisotropic) {
     ++n;
   }
   EXPECT_GT(ratio_sum / n, std::log(2.0));  // clearly anisotropic, axial longer
+}
+
+// Chart sides a feature line holds along it: the wave's phase advance of
+// eq. 16 over its edges, in half periods.
+double chart_sides_held(const TriMesh& m, const FieldResult& r, const PhaseChain& c) {
+  double p = 0;
+  for (int e : c.edges) {
+    const double len = m.calc_edge_length(TriMesh::EdgeHandle(e));
+    p += len * (std::abs(std::cos(r.frames.angle[e])) / r.sizes.mu(e) +
+                std::abs(std::sin(r.frames.angle[e])) / r.sizes.eta(e));
+  }
+  return p;
+}
+
+TEST(SizeField, CornerSpacingMakesEveryLineBetweenCornersHoldWholeChartSides) {
+  // A 1 x 0.55 rectangle at charts of 0.3: its sides hold 3.33 and 1.83
+  // chart sides, and the wave, with an extremum at each corner, would have
+  // to compress between them (ALGORITHM.md §5 pitfalls). The fit makes them
+  // 3 and 2: mu = 1/3 along the long sides, eta = 0.275 along the short.
+  for (bool fit : {false, true}) {
+    Surface s = surface_as_is(make_grid(40, 22, 1.0, 0.55));
+    FieldOptions opt;
+    opt.target_mu = opt.target_eta = 0.3;
+    opt.refine = false;
+    opt.fit_corner_spacing = fit;
+    StageContext ctx;
+    FieldResult r = compute_fields(s, {}, opt, ctx);
+    ASSERT_EQ(r.features.corner_count(), 4u);
+    const std::vector<PhaseChain> lines = phase_chains(s.mesh, r.features);
+    ASSERT_EQ(lines.size(), 4u);
+    double worst = 0;
+    for (const PhaseChain& c : lines) {
+      EXPECT_FALSE(c.closed);
+      const double p = chart_sides_held(s.mesh, r, c);
+      worst = std::max(worst, std::abs(p - std::round(p)));
+      if (fit) EXPECT_TRUE(std::abs(p - 3) < 0.02 || std::abs(p - 2) < 0.02) << p;
+    }
+    if (fit) {
+      EXPECT_EQ(r.sizes.spacing_fitted_lines, 4);
+      EXPECT_NEAR(r.sizes.spacing_mismatch_before, 1 / 0.3 - 3, 0.02);
+      EXPECT_NEAR(r.sizes.spacing_mismatch_after, worst, 1e-9);
+    } else {
+      EXPECT_GT(worst, 0.15);
+      EXPECT_EQ(r.sizes.spacing_fitted_lines, 0);
+    }
+  }
+}
+
+TEST(SizeField, CornerSpacingGivesClosedLinesAnEvenNumberOfChartSides) {
+  // The rims of an annulus 0.5 <= r <= 1. Round a closed line the wave must
+  // come back to itself with a constant phase across the line, so it must
+  // hold an even number of chart sides. The curl-free size along the
+  // circles grows with r, so both rims hold the same number.
+  for (bool fit : {false, true}) {
+    Surface s = surface_as_is(make_annulus(0.5, 1.0, 12, 96));
+    FieldOptions opt;
+    opt.target_mu = opt.target_eta = 0.3;
+    opt.refine = false;
+    opt.fit_corner_spacing = fit;
+    StageContext ctx;
+    FieldResult r = compute_fields(s, {}, opt, ctx);
+    ASSERT_EQ(r.features.corner_count(), 0u);
+    const std::vector<PhaseChain> lines = phase_chains(s.mesh, r.features);
+    ASSERT_EQ(lines.size(), 2u);
+    for (const PhaseChain& c : lines) {
+      EXPECT_TRUE(c.closed);
+      const double p = chart_sides_held(s.mesh, r, c);
+      const double odd_part = std::abs(p / 2 - std::round(p / 2));
+      if (fit)
+        EXPECT_LT(odd_part, 0.03) << p;
+      else
+        EXPECT_GT(odd_part, 0.2) << p;  // 15.44 and 15.50
+    }
+  }
 }
 
 }  // namespace
