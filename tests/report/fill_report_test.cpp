@@ -26,6 +26,8 @@ FieldResult cube_features(const TriMesh& m) {
     const auto n0 = copy.normal(e.h0().face()), n1 = copy.normal(e.h1().face());
     if (OpenMesh::dot(n0, n1) < 0.5) f.features.edge_is_feature[e.idx()] = 1;
   }
+  f.sizes.spacing_lines = 12;  // the cube's edges, between its corners
+  f.sizes.spacing_mismatch_after = 0.25;
   return f;
 }
 
@@ -82,6 +84,8 @@ TEST(FillReport, CubeOfQuadsOnTheCube) {
   EXPECT_NEAR(report.feature_alignment().max_distance(), 0.0, 1e-12);
   EXPECT_DOUBLE_EQ(report.feature_alignment().covered_share(), 1.0);
   EXPECT_EQ(report.fields().feature_edges(), 72u);
+  EXPECT_EQ(report.fields().corner_spaced_lines(), 12u);
+  EXPECT_DOUBLE_EQ(report.fields().corner_spacing_mismatch(), 0.25);
   EXPECT_EQ(report.constraints().targets().quads(), 54u);
   EXPECT_EQ(report.options().subdivision(), 3u);
   EXPECT_DOUBLE_EQ(report.effective().feature_angle_deg(), 45.0);
