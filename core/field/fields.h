@@ -111,7 +111,8 @@ struct FieldOptions {
   // weight spacing_weight (times the system's diagonal there), and the
   // fields are solved again. Off by default: at 2000 quads it takes
   // fandisk's corners within 90 +- 10 degrees from 54 % to 65 % (and 47K to
-  // 61K vertices), but casting and Chassis then end with invalid charts.
+  // 61K vertices), but casting then ends with invalid charts: its chart
+  // repair would refine past 4 times the first round's vertices.
   bool fit_corner_spacing = false;
   double spacing_weight = 1.0;
   double max_spacing_stretch = 2.5;
