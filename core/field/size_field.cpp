@@ -96,10 +96,13 @@ SizeField optimize_size_field(const TriMesh& m, const EdgeFrames& fr, const Size
     auto h = m.halfedge_handle(e, 0);
     ends[e.idx()] = {m.from_vertex_handle(h).idx(), m.to_vertex_handle(h).idx()};
   }
+  // The unknown that slot `slot` of edge e reads at its end `side`.
+  auto edge_col = [&](int e, int slot, int side) {
+    return col(ends[e][side], slot ^ (fr.matching[e][side] & 1));
+  };
   RowBuilder rb;
   auto add_edge = [&](int r, int e, int slot, double c) {
-    for (int side = 0; side < 2; ++side)
-      rb.add(r, col(ends[e][side], slot ^ (fr.matching[e][side] & 1)), 0.5 * c);
+    for (int side = 0; side < 2; ++side) rb.add(r, edge_col(e, slot, side), 0.5 * c);
   };
 
   // Curl rows (erratum 1 and 2: curl(X/mu) = 0, X with mu and Y with eta).
@@ -250,48 +253,46 @@ SizeField optimize_size_field(const TriMesh& m, const EdgeFrames& fr, const Size
     lo = std::max(lo, smallest - spread);
     hi = std::min(hi, largest + spread);
   }
-  // The edge log sizes of a solution, clamped, and the density shift below.
-  double shift = 0;
-  auto edge_sizes = [&](const Eigen::VectorXd& sol, bool fixed_shift) {
+  // The edge log sizes of a solution, clamped.
+  auto edge_sizes = [&](const Eigen::VectorXd& sol) {
     SizeField out;
     out.log_mu.resize(ne);
     out.log_eta.resize(ne);
     for (int e = 0; e < ne; ++e)
       for (int slot = 0; slot < 2; ++slot) {
-        double val = 0;
-        for (int side = 0; side < 2; ++side)
-          val += 0.5 * sol[col(ends[e][side], slot ^ (fr.matching[e][side] & 1))];
+        const double val = 0.5 * (sol[edge_col(e, slot, 0)] + sol[edge_col(e, slot, 1)]);
         (slot == 0 ? out.log_mu : out.log_eta)[e] = std::min(std::max(val, lo), hi);
-      }
-    // The chart count is the integral of 1/(mu eta) (ALGORITHM.md 8a), and
-    // the curl rows leave the level of log mu, log eta free: the weak prior
-    // fixes the mean of the logs, which by Jensen gives more charts than the
-    // targets ask wherever the sizes vary. Without user sizes, shift both
-    // logs by one constant (the curl is unchanged) so the chart density
-    // integrates to area / (target_mu target_eta).
-    if (!fixed_shift) {
-      shift = 0;
-      if (opt.normalize_chart_density && prob.sizes.empty()) {
-        double density = 0, area = 0;
-        for (auto f : m.faces()) {
-          const double a = face_area(m, f) / 3;
-          for (auto e : m.fe_range(f)) {
-            density += a * std::exp(-out.log_mu[e.idx()] - out.log_eta[e.idx()]);
-            area += a;
-          }
-        }
-        if (density > 0 && area > 0 && std::isfinite(density))
-          shift = 0.5 * std::log(density * opt.target_mu * opt.target_eta / area);
-      }
-    }
-    if (shift != 0)
-      for (int e = 0; e < ne; ++e) {
-        out.log_mu[e] = std::min(std::max(out.log_mu[e] + shift, lo), hi);
-        out.log_eta[e] = std::min(std::max(out.log_eta[e] + shift, lo), hi);
       }
     return out;
   };
-  SizeField sf = edge_sizes(x, false);
+  auto shift_logs = [&](SizeField& f, double shift) {
+    if (shift == 0) return;
+    for (int e = 0; e < ne; ++e) {
+      f.log_mu[e] = std::min(std::max(f.log_mu[e] + shift, lo), hi);
+      f.log_eta[e] = std::min(std::max(f.log_eta[e] + shift, lo), hi);
+    }
+  };
+  SizeField sf = edge_sizes(x);
+  // The chart count is the integral of 1/(mu eta) (ALGORITHM.md 8a), and the
+  // curl rows leave the level of log mu, log eta free: the weak prior fixes
+  // the mean of the logs, which by Jensen gives more charts than the targets
+  // ask wherever the sizes vary. Without user sizes, shift both logs by one
+  // constant (the curl is unchanged) so the chart density integrates to
+  // area / (target_mu target_eta).
+  double shift = 0;
+  if (opt.normalize_chart_density && prob.sizes.empty()) {
+    double density = 0, area = 0;
+    for (auto f : m.faces()) {
+      const double a = face_area(m, f) / 3;
+      for (auto e : m.fe_range(f)) {
+        density += a * std::exp(-sf.log_mu[e.idx()] - sf.log_eta[e.idx()]);
+        area += a;
+      }
+    }
+    if (density > 0 && area > 0 && std::isfinite(density))
+      shift = 0.5 * std::log(density * opt.target_mu * opt.target_eta / area);
+  }
+  shift_logs(sf, shift);
 
   // Corner spacing (FieldOptions::fit_corner_spacing): per line the chart
   // sides P it holds along it, whole numbers wanted.
@@ -318,10 +319,9 @@ SizeField optimize_size_field(const TriMesh& m, const EdgeFrames& fr, const Size
     return worst;
   };
   std::vector<EdgeLogTarget> spacing_targets;
-  sf.spacing_lines = static_cast<int>(prob.phase_chains.size());
-  sf.spacing_mismatch_before = sf.spacing_mismatch_after = largest_mismatch(sf);
-  if (opt.fit_corner_spacing && !prob.phase_chains.empty()) {
-    int fitted = 0;
+  const double mismatch_before = largest_mismatch(sf);
+  int fitted = 0;
+  if (opt.fit_corner_spacing) {
     for (const PhaseChain& c : prob.phase_chains) {
       const double p = sides_held(sf, c);
       // Fewer sides stretch the sizes along the line, more shrink them; a
@@ -341,11 +341,8 @@ SizeField optimize_size_field(const TriMesh& m, const EdgeFrames& fr, const Size
         const double now = (slot == 0 ? sf.log_mu : sf.log_eta)[e] - shift;
         // The curl rows stiffen as 1/h^2: the weight is relative to the
         // system's diagonal at the edge's ends.
-        double diag = 0;
-        for (int side = 0; side < 2; ++side) {
-          const int c = col(ends[e][side], slot ^ (fr.matching[e][side] & 1));
-          diag += 0.5 * normal.coeff(c, c);
-        }
+        const double diag = 0.5 * (normal.coeff(edge_col(e, slot, 0), edge_col(e, slot, 0)) +
+                                   normal.coeff(edge_col(e, slot, 1), edge_col(e, slot, 1)));
         spacing_targets.push_back({e, slot, now + std::log(stretch), opt.spacing_weight * diag});
       }
     }
@@ -353,8 +350,7 @@ SizeField optimize_size_field(const TriMesh& m, const EdgeFrames& fr, const Size
       // Rows on slots the prior already couples: the pattern, and with it the
       // analysis, stays.
       for (const EdgeLogTarget& t : spacing_targets) {
-        int cols[2];
-        for (int side = 0; side < 2; ++side) cols[side] = col(ends[t.edge][side], t.slot ^ (fr.matching[t.edge][side] & 1));
+        const int cols[2] = {edge_col(t.edge, t.slot, 0), edge_col(t.edge, t.slot, 1)};
         for (int i = 0; i < 2; ++i) {
           for (int j = 0; j < 2; ++j) normal.coeffRef(cols[i], cols[j]) += 0.25 * t.weight;
           atb[cols[i]] += 0.5 * t.weight * t.log_size;
@@ -364,16 +360,16 @@ SizeField optimize_size_field(const TriMesh& m, const EdgeFrames& fr, const Size
       solver.factorize(normal, "size field (corner spacing)");
       x = solver.solve(atb);
       if (!x.allFinite()) throw NumericalFailure("fields: the size-field solve produced non-finite values");
-      const double before = sf.spacing_mismatch_before;
       // The spacing rows now fix the level of the logs; the density shift
       // stays the first solve's, which their targets include.
-      sf = edge_sizes(x, true);
-      sf.spacing_lines = static_cast<int>(prob.phase_chains.size());
-      sf.spacing_mismatch_before = before;
-      sf.spacing_mismatch_after = largest_mismatch(sf);
+      sf = edge_sizes(x);
+      shift_logs(sf, shift);
     }
-    sf.spacing_fitted_lines = fitted;
   }
+  sf.spacing_lines = static_cast<int>(prob.phase_chains.size());
+  sf.spacing_fitted_lines = fitted;
+  sf.spacing_mismatch_before = mismatch_before;
+  sf.spacing_mismatch_after = spacing_targets.empty() ? mismatch_before : largest_mismatch(sf);
   // Energy terms at the solution, and the curl with uniform sizes before.
   Eigen::VectorXd res = a * x - b;
   for (int r : curl_rows) {
@@ -384,8 +380,7 @@ SizeField optimize_size_field(const TriMesh& m, const EdgeFrames& fr, const Size
   for (int r : aniso_rows) sf.aniso_term += res[r] * res[r];
   for (int r : smooth_rows) sf.smooth_term += res[r] * res[r];
   for (const EdgeLogTarget& t : spacing_targets) {
-    double val = 0;
-    for (int side = 0; side < 2; ++side) val += 0.5 * x[col(ends[t.edge][side], t.slot ^ (fr.matching[t.edge][side] & 1))];
+    const double val = 0.5 * (x[edge_col(t.edge, t.slot, 0)] + x[edge_col(t.edge, t.slot, 1)]);
     sf.size_term += t.weight * (val - t.log_size) * (val - t.log_size);
   }
   return sf;

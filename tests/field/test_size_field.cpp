@@ -245,6 +245,17 @@ double chart_sides_held(const TriMesh& m, const FieldResult& r, const PhaseChain
   return p;
 }
 
+// The fields of `s` at charts of 0.3 without refinement, with or without
+// the corner-spacing fit.
+FieldResult fields_at_charts_of_0_3(Surface& s, bool fit) {
+  FieldOptions opt;
+  opt.target_mu = opt.target_eta = 0.3;
+  opt.refine = false;
+  opt.fit_corner_spacing = fit;
+  StageContext ctx;
+  return compute_fields(s, {}, opt, ctx);
+}
+
 TEST(SizeField, CornerSpacingMakesEveryLineBetweenCornersHoldWholeChartSides) {
   // A 1 x 0.55 rectangle at charts of 0.3: its sides hold 3.33 and 1.83
   // chart sides, and the wave, with an extremum at each corner, would have
@@ -252,12 +263,7 @@ TEST(SizeField, CornerSpacingMakesEveryLineBetweenCornersHoldWholeChartSides) {
   // 3 and 2: mu = 1/3 along the long sides, eta = 0.275 along the short.
   for (bool fit : {false, true}) {
     Surface s = surface_as_is(make_grid(40, 22, 1.0, 0.55));
-    FieldOptions opt;
-    opt.target_mu = opt.target_eta = 0.3;
-    opt.refine = false;
-    opt.fit_corner_spacing = fit;
-    StageContext ctx;
-    FieldResult r = compute_fields(s, {}, opt, ctx);
+    const FieldResult r = fields_at_charts_of_0_3(s, fit);
     ASSERT_EQ(r.features.corner_count(), 4u);
     const std::vector<PhaseChain> lines = phase_chains(s.mesh, r.features);
     ASSERT_EQ(lines.size(), 4u);
@@ -286,12 +292,7 @@ TEST(SizeField, CornerSpacingGivesClosedLinesAnEvenNumberOfChartSides) {
   // circles grows with r, so both rims hold the same number.
   for (bool fit : {false, true}) {
     Surface s = surface_as_is(make_annulus(0.5, 1.0, 12, 96));
-    FieldOptions opt;
-    opt.target_mu = opt.target_eta = 0.3;
-    opt.refine = false;
-    opt.fit_corner_spacing = fit;
-    StageContext ctx;
-    FieldResult r = compute_fields(s, {}, opt, ctx);
+    const FieldResult r = fields_at_charts_of_0_3(s, fit);
     ASSERT_EQ(r.features.corner_count(), 0u);
     const std::vector<PhaseChain> lines = phase_chains(s.mesh, r.features);
     ASSERT_EQ(lines.size(), 2u);
