@@ -116,8 +116,9 @@ int run_remesh(int argc, char** argv) {
             "quadrangulation). Without --quads, --size or --size-x/--size-y the target is about\n"
             "(input triangles / 8) quads, clamped to [200, 20000]. Without --subdivision, the charts\n"
             "are sized s quads wide, s the smallest integer whose chart side holds 8 median input\n"
-            "edges after at most 1.5x refinement (capped at 6), and the quads along each strip of charts follow its length, fitted\n"
-            "to --quads; with --subdivision s every chart is s x s quads.");
+            "edges after at most 1.5x refinement and whose refinement is estimated to stay within\n"
+            "200000 vertices (capped at 6), and the quads along each strip of charts follow its\n"
+            "length, fitted to --quads; with --subdivision s every chart is s x s quads.");
   args.positional("IN", "input mesh (OBJ, PLY, OFF, STL, Draco .drc)");
   args.option("o", "", "output quad mesh (.obj, .ply, .off, .drc); required");
   add_remesh_flags(args);

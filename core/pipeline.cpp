@@ -53,13 +53,26 @@ double surface_area(const TriMesh& m) {
   return a;
 }
 
-double median_edge_length(const TriMesh& m) {
+std::vector<double> sorted_edge_lengths(const TriMesh& m) {
   std::vector<double> l;
   l.reserve(m.n_edges());
   for (auto e : m.edges()) l.push_back(m.calc_edge_length(e));
-  if (l.empty()) return 0;
-  std::nth_element(l.begin(), l.begin() + l.size() / 2, l.end());
-  return l[l.size() / 2];
+  std::sort(l.begin(), l.end());
+  return l;
+}
+
+// Vertices after refining to charts of side `chart`. Split-only refinement
+// halves every edge longer than chart / k_s, and each such split makes
+// about one more (its new edges are too long too): 1.8 splits per edge too
+// long on fandisk at 2000 quads, 2.0 on igea at 5000. So a chart a little
+// shorter than k_s input edges costs about four times the vertices of one
+// that is not, not the (k_s e / chart)^2 of a remesher that could stop in
+// between.
+double refined_vertices_estimate(size_t vertices, const std::vector<double>& sorted_lengths, double chart,
+                                 double samples_per_chart_side) {
+  const auto first_too_long =
+      std::upper_bound(sorted_lengths.begin(), sorted_lengths.end(), chart / samples_per_chart_side);
+  return double(vertices) + 2.0 * double(sorted_lengths.end() - first_too_long);
 }
 
 }  // namespace
@@ -114,10 +127,21 @@ QuadSizing choose_sizing(const Surface& surface, const wavequad::v1::Constraints
     s.subdivision_rule = "given";
   } else {
     // Smallest s whose chart side s*size holds k_s input edges after at most
-    // `auto_refinement` times refinement of the median edge (ALGORITHM.md 8a).
-    const double e = median_edge_length(surface.mesh);
+    // `auto_refinement` times refinement of the median edge (ALGORITHM.md 8a),
+    // then larger while its refinement would take the mesh past the vertex
+    // budget (igea at 5000 quads: s = 2 asks for 490K vertices, s = 3 for
+    // none).
+    const std::vector<double> lengths = sorted_edge_lengths(surface.mesh);
+    const double e = lengths.empty() ? 0.0 : lengths[lengths.size() / 2];
     const double need = opt.samples_per_chart_side * e / (smallest * opt.auto_refinement);
     s.subdivision = std::clamp(int(std::ceil(need - 1e-9)), 1, opt.max_auto_subdivision);
+    const size_t nv = surface.mesh.n_vertices();
+    auto estimate = [&](int sub) {
+      return refined_vertices_estimate(nv, lengths, sub * smallest, opt.samples_per_chart_side);
+    };
+    while (s.subdivision < opt.max_auto_subdivision && estimate(s.subdivision) > opt.auto_vertex_budget &&
+           estimate(s.subdivision) > double(nv))
+      ++s.subdivision;
     s.subdivision_rule = "auto";
   }
   return s;

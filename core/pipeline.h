@@ -34,9 +34,11 @@ struct SizingOptions {
   double default_max_quads = 20000;
   // Automatic s: the smallest s whose chart side s*size holds
   // samples_per_chart_side median input edges once the edges are refined by
-  // at most auto_refinement; capped at max_auto_subdivision.
+  // at most auto_refinement, and whose refinement is estimated to leave at
+  // most auto_vertex_budget vertices; capped at max_auto_subdivision.
   double samples_per_chart_side = 8.0;
   double auto_refinement = 1.5;
+  double auto_vertex_budget = 200000;
   int max_auto_subdivision = 6;
   // Limits: a quad edge below this fraction of the bounding-box diagonal, or
   // more than max_quads quads, is refused.
