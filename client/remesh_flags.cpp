@@ -23,6 +23,9 @@ void add_remesh_flags(Args& args) {
   args.option("non-manifold", "refuse", "non-manifold edges: refuse | drop-faces");
   args.option("chart-repair-rounds", "3", "rounds of shrink-refine-recompute where charts are invalid");
   args.option("chart-repair-growth", "3", "largest vertex count of a repair round, as a multiple of the first round's");
+  args.option("curvature-smoothing", "0",
+              "diffusion length of the curvature before the cross field follows it, in charts (0-10);\n"
+              "      about 1 removes most singularities a scan's noise makes, at some cost in alignment");
   args.option("max-file-mb", "1024", "largest input file, MiB");
   args.option("max-vertices", "20000000", "largest input vertex count");
   args.option("max-refined-vertices", std::to_string(kDefaultMaxRefinedVertices), "largest vertex count after refinement (the wave needs about 30 KB per vertex)");
@@ -93,6 +96,11 @@ RemeshRequestSpec remesh_spec_from_flags(const Args& args) {
     throw UsageError("remesh: --chart-repair-growth must be between 1 and " +
                      std::to_string(int(kMaxChartRepairGrowth)));
   spec.options.set_chart_repair_growth(growth);
+  const double smoothing = args.number("curvature-smoothing");
+  if (!(smoothing >= 0 && smoothing <= kMaxCurvatureSmoothing))
+    throw UsageError("remesh: --curvature-smoothing must be between 0 and " +
+                     std::to_string(int(kMaxCurvatureSmoothing)) + " charts");
+  if (smoothing > 0) spec.options.set_curvature_smoothing(smoothing);
   long long mb = args.integer("max-file-mb");
   long long mv = args.integer("max-vertices");
   long long mr = args.integer("max-refined-vertices");

@@ -63,6 +63,8 @@ void set_chart_targets(const QuadSizing& sizing, FieldOptions& fields);
 // The largest chart repair settings a remesh accepts (RemeshOptions).
 inline constexpr uint32_t kMaxChartRepairRounds = 20;
 inline constexpr double kMaxChartRepairGrowth = 1000;
+// The largest curvature smoothing a remesh accepts (RemeshOptions), in charts.
+inline constexpr double kMaxCurvatureSmoothing = 10;
 
 // Every stage's options; the defaults are the paper's.
 struct PipelineOptions {

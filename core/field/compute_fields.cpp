@@ -57,6 +57,8 @@ void check_options(const FieldOptions& o) {
   positive(o.subdivision, "subdivision");
   if (o.w_size < 0 || o.w_smooth < 0 || o.w_aniso < 0)
     throw InvalidInput("field weights w_size, w_smooth, w_aniso must be non-negative");
+  if (!(o.curvature_smoothing >= 0) || !std::isfinite(o.curvature_smoothing))
+    throw InvalidInput("field option curvature_smoothing must be a non-negative number of charts");
   if (o.curvature_rings < 1) throw InvalidInput("field option curvature_rings must be at least 1");
   if (!(o.refine_again_split_fraction >= 0 && o.refine_again_split_fraction <= 1))
     throw InvalidInput("field option refine_again_split_fraction must be in [0, 1]");
@@ -82,6 +84,9 @@ FieldResult compute_fields(Surface& surface, const wavequad::v1::Constraints& co
   // The curvature comes from the mesh as given and is carried through
   // refinement, so the field does not depend on it.
   std::vector<Eigen::Matrix3d> tensors = curvature_tensors(m, opt, r.features.edge_is_feature);
+  if (opt.curvature_smoothing > 0)
+    tensors = smooth_tensors(m, tensors, opt.curvature_smoothing * std::min(opt.target_mu, opt.target_eta),
+                             r.features.edge_is_feature);
   const int max_rounds = opt.refine ? std::max(0, opt.max_refinement_rounds) : 0;
   double last_split_fraction = -1;  // of the edges, in the last refinement round
   for (int round = 0;; ++round) {

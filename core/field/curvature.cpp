@@ -1,5 +1,6 @@
 #include "core/field/curvature.h"
 
+#include <algorithm>
 #include <string>
 
 #include <Eigen/Eigenvalues>
@@ -7,6 +8,7 @@
 #include "core/common/errors.h"
 #include "core/field/geometry.h"
 #include "core/field/tangent_space.h"
+#include "core/solve/sparse_solver.h"
 
 namespace wq {
 
@@ -77,6 +79,51 @@ std::vector<Eigen::Matrix3d> curvature_tensors(const TriMesh& m, const FieldOpti
         for (auto fh : m.fh_range(f)) c += 0.5 * edge_tensor[m.edge_handle(fh).idx()];
       }
     if (area > 0) out[v] = c / area;
+  }
+  return out;
+}
+
+std::vector<Eigen::Matrix3d> smooth_tensors(const TriMesh& m, const std::vector<Eigen::Matrix3d>& tensors,
+                                            double length, const std::vector<uint8_t>& skip_edges) {
+  const int nv = static_cast<int>(m.n_vertices());
+  if (tensors.size() != static_cast<size_t>(nv))
+    throw InvalidInput("curvature smoothing: " + std::to_string(tensors.size()) + " tensors for " +
+                       std::to_string(nv) + " vertices");
+  if (!(length > 0) || nv == 0) return tensors;
+  const std::vector<double> area = vertex_areas(m);
+  double mean_area = 0;
+  for (double a : area) mean_area += a;
+  mean_area = mean_area > 0 ? mean_area / nv : 1.0;
+  const double t = length * length;
+  std::vector<Eigen::Triplet<double>> trip;
+  trip.reserve(4 * m.n_edges() + nv);
+  std::vector<double> diag(nv);
+  for (int v = 0; v < nv; ++v) diag[v] = std::max(area[v], 1e-9 * mean_area);  // isolated: kept
+  for (auto e : m.edges()) {
+    if (!skip_edges.empty() && skip_edges[e.idx()]) continue;
+    const double w = t * std::max(cot_weight(m, e), 0.0);
+    if (w == 0) continue;
+    const int a = m.from_vertex_handle(m.halfedge_handle(e, 0)).idx();
+    const int b = m.to_vertex_handle(m.halfedge_handle(e, 0)).idx();
+    diag[a] += w, diag[b] += w;
+    trip.emplace_back(a, b, -w);
+    trip.emplace_back(b, a, -w);
+  }
+  for (int v = 0; v < nv; ++v) trip.emplace_back(v, v, diag[v]);
+  SparseMatrix lhs(nv, nv);
+  lhs.setFromTriplets(trip.begin(), trip.end());
+  // The six components of the symmetric tensors, weighted by area.
+  static constexpr int kRow[6] = {0, 1, 2, 0, 0, 1}, kCol[6] = {0, 1, 2, 1, 2, 2};
+  Eigen::MatrixXd rhs(nv, 6);
+  for (int v = 0; v < nv; ++v)
+    for (int c = 0; c < 6; ++c) rhs(v, c) = std::max(area[v], 1e-9 * mean_area) * tensors[v](kRow[c], kCol[c]);
+  SparseSolver solver;
+  solver.factorize(lhs, "curvature smoothing");
+  const Eigen::MatrixXd x = solver.solve(rhs);
+  std::vector<Eigen::Matrix3d> out(nv);
+  for (int v = 0; v < nv; ++v) {
+    Eigen::Matrix3d& c = out[v];
+    for (int k = 0; k < 6; ++k) c(kRow[k], kCol[k]) = c(kCol[k], kRow[k]) = x(v, k);
   }
   return out;
 }

@@ -16,6 +16,14 @@ namespace wq {
 std::vector<Eigen::Matrix3d> curvature_tensors(const TriMesh& mesh, const FieldOptions& options,
                                                const std::vector<uint8_t>& skip_edges = {});
 
+// The tensors diffused over the surface for a length `length` (implicit
+// heat flow, time length^2, on the cotangent Laplacian with negative weights
+// clamped), not across the edges flagged in skip_edges. Noise below that
+// length averages out of the directions; the shape's curvature at the
+// chart scale stays. length <= 0 returns them unchanged.
+std::vector<Eigen::Matrix3d> smooth_tensors(const TriMesh& mesh, const std::vector<Eigen::Matrix3d>& tensors,
+                                            double length, const std::vector<uint8_t>& skip_edges = {});
+
 // Principal curvatures and directions of the given tensors (one per vertex)
 // in each vertex's tangent plane.
 CurvatureField curvature_from_tensors(const TriMesh& mesh, const TangentSpaces& tangents,

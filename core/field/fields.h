@@ -50,6 +50,14 @@ struct FieldOptions {
   // bunny_pmp, camelhead and nefertiti, whose fields followed curvature
   // noise (bunny_pmp: 386 singularities, 224 now).
   double curvature_alignment = 5.0;
+  // Diffusion length of the curvature tensors before the field follows
+  // them, in charts (min(target_mu, target_eta)); 0 = none. Noise finer than
+  // that averages out of the directions. On scans it removes most of the
+  // field's singularities (igea at 5000 quads, unrefined: 260 -> 58 at 1.0;
+  // bunny_pmp at 2000: 178 -> 70); on fandisk and 3holes it costs curvature
+  // alignment, and with it Hausdorff distance (fandisk at 2000: 0.86 ->
+  // 1.08 %), so it is off by default.
+  double curvature_smoothing = 0.0;
   // Mean confidence below which the curvature gives no direction and the
   // smoothest field (smallest eigenvector) is taken instead.
   double min_mean_curvature_confidence = 0.02;

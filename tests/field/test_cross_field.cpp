@@ -4,8 +4,11 @@
 #include <cmath>
 #include <complex>
 #include <cstdio>
+#include <random>
 
+#include "core/common/errors.h"
 #include "core/field/cross_field.h"
+#include "core/field/curvature.h"
 #include "core/field/field_constraints.h"
 #include "core/field/frames.h"
 #include "core/field/geometry.h"
@@ -194,6 +197,69 @@ TEST(CrossField, SingularitiesDoNotDependOnTheInputResolution) {
   }
   EXPECT_LE(std::abs(double(counts[0]) - double(counts[1])), 4.0);
   for (size_t c : counts) EXPECT_LE(c, 12u);
+}
+
+// Heat flow keeps a constant tensor field as it is, and a feature line is a
+// wall: the two halves of a plane cut by one keep their own tensors.
+TEST(CurvatureSmoothing, KeepsConstantTensorsAndStopsAtFeatureEdges) {
+  const TriMesh m = make_grid(20, 20);
+  std::vector<Eigen::Matrix3d> t(m.n_vertices());
+  std::vector<uint8_t> wall(m.n_edges(), 0);
+  Eigen::Matrix3d left, right;
+  left << 2, 0.5, 0, 0.5, -1, 0, 0, 0, 0;
+  right << -3, 0, 0, 0, 1, 0, 0, 0, 0;
+  for (auto v : m.vertices()) t[v.idx()] = left;
+  for (const auto& c : smooth_tensors(m, t, 0.3)) EXPECT_LT((c - left).norm(), 1e-12);
+  // Cut along x = 0.5: vertices left of it (and on it) hold `left`, the
+  // others `right`; only the cut's own edges are flagged, so the diffusion
+  // still crosses the cells that straddle it. Test it at the far columns.
+  for (auto v : m.vertices()) t[v.idx()] = m.point(v)[0] <= 0.5 + 1e-9 ? left : right;
+  for (auto e : m.edges()) {
+    const auto a = m.point(m.from_vertex_handle(m.halfedge_handle(e, 0)));
+    const auto b = m.point(m.to_vertex_handle(m.halfedge_handle(e, 0)));
+    wall[e.idx()] = std::abs(a[0] - 0.5) < 1e-9 || std::abs(b[0] - 0.5) < 1e-9 ? 1 : 0;
+  }
+  const auto walled = smooth_tensors(m, t, 0.3, wall);
+  const auto open = smooth_tensors(m, t, 0.3);
+  for (auto v : m.vertices()) {
+    const double x = m.point(v)[0];
+    if (x < 0.3) {
+      EXPECT_LT((walled[v.idx()] - left).norm(), 1e-9);
+      EXPECT_GT((open[v.idx()] - left).norm(), 1e-3);
+    }
+    if (x > 0.7) EXPECT_LT((walled[v.idx()] - right).norm(), 1e-9);
+  }
+  EXPECT_EQ(smooth_tensors(m, t, 0.0), t);
+}
+
+// A sphere with 1 % radial noise (a third of an edge): the curvature
+// directions are the noise's, and the field that follows them has 88
+// singularities. Smoothed over a chart, it has 14 (a sphere needs 8).
+TEST(CurvatureSmoothing, RemovesTheSingularitiesOfCurvatureNoise) {
+  TriMesh m = make_sphere(64);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> noise(-0.01, 0.01);
+  for (auto v : m.vertices()) m.set_point(v, m.point(v) * (1 + noise(rng)));
+  FieldOptions opt;
+  opt.target_mu = opt.target_eta = 0.15;
+  Surface raw = make_surface(m), smoothed = make_surface(m);
+  const FieldResult a = fields_of(raw, opt);
+  opt.curvature_smoothing = 1.0;
+  const FieldResult b = fields_of(smoothed, opt);
+  std::printf("noisy sphere: %zu singularities, %zu with the curvature smoothed over a chart\n",
+              a.cross.singularities.size(), b.cross.singularities.size());
+  EXPECT_DOUBLE_EQ(a.cross.index_sum(), 2.0);
+  EXPECT_DOUBLE_EQ(b.cross.index_sum(), 2.0);
+  EXPECT_GE(a.cross.singularities.size(), 40u);
+  EXPECT_LE(b.cross.singularities.size(), 20u);
+}
+
+TEST(CurvatureSmoothing, ANegativeLengthIsRefused) {
+  Surface s = make_surface(make_sphere(8));
+  FieldOptions opt;
+  opt.target_mu = opt.target_eta = 0.3;
+  opt.curvature_smoothing = -1;
+  EXPECT_THROW(fields_of(s, opt), InvalidInput);
 }
 
 }  // namespace

@@ -71,6 +71,23 @@ TEST(ChartRepair, GrowthBelowOneOrRoundsPastTwentyAreRefused) {
   EXPECT_THROW(remesh(input, wavequad::v1::Constraints{}, options, ctx), InvalidInput);
 }
 
+TEST(RemeshOptions, CurvatureSmoothingOutsideZeroToTenChartsIsRefused) {
+  const PolygonSoup input = read_mesh(std::string(WAVEQUAD_SHARED_MESHES) + "/fandisk.off");
+  StageContext ctx;
+  for (double smoothing : {-0.5, 10.5, std::nan("")}) {
+    wavequad::v1::RemeshOptions options;
+    options.set_curvature_smoothing(smoothing);
+    try {
+      remesh(input, wavequad::v1::Constraints{}, options, ctx);
+      ADD_FAILURE() << "curvature smoothing " << smoothing << " was accepted";
+    } catch (const InvalidInput& e) {
+      EXPECT_NE(std::string(e.what()).find("curvature_smoothing must be between 0 and 10 charts"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+}
+
 TEST(ChartRepair, ReasonKindsDropVertexIds) {
   EXPECT_EQ(invalid_reason_kind("corner 1234 repeats"), "a repeated corner");
   EXPECT_EQ(invalid_reason_kind("boundary pinched at vertex 77"), "boundary pinched");
