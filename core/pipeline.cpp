@@ -136,12 +136,12 @@ QuadSizing choose_sizing(const Surface& surface, const wavequad::v1::Constraints
     const double need = opt.samples_per_chart_side * e / (smallest * opt.auto_refinement);
     s.subdivision = std::clamp(int(std::ceil(need - 1e-9)), 1, opt.max_auto_subdivision);
     const size_t nv = surface.mesh.n_vertices();
-    auto estimate = [&](int sub) {
-      return refined_vertices_estimate(nv, lengths, sub * smallest, opt.samples_per_chart_side);
-    };
-    while (s.subdivision < opt.max_auto_subdivision && estimate(s.subdivision) > opt.auto_vertex_budget &&
-           estimate(s.subdivision) > double(nv))
+    while (s.subdivision < opt.max_auto_subdivision) {
+      const double refined =
+          refined_vertices_estimate(nv, lengths, s.subdivision * smallest, opt.samples_per_chart_side);
+      if (refined <= opt.auto_vertex_budget || refined <= double(nv)) break;
       ++s.subdivision;
+    }
     s.subdivision_rule = "auto";
   }
   return s;

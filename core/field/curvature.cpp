@@ -90,15 +90,16 @@ std::vector<Eigen::Matrix3d> smooth_tensors(const TriMesh& m, const std::vector<
     throw InvalidInput("curvature smoothing: " + std::to_string(tensors.size()) + " tensors for " +
                        std::to_string(nv) + " vertices");
   if (!(length > 0) || nv == 0) return tensors;
-  const std::vector<double> area = vertex_areas(m);
+  // The lumped mass, kept positive so an isolated vertex keeps its tensor.
+  std::vector<double> mass = vertex_areas(m);
   double mean_area = 0;
-  for (double a : area) mean_area += a;
+  for (double a : mass) mean_area += a;
   mean_area = mean_area > 0 ? mean_area / nv : 1.0;
+  for (double& a : mass) a = std::max(a, 1e-9 * mean_area);
   const double t = length * length;
   std::vector<Eigen::Triplet<double>> trip;
-  trip.reserve(4 * m.n_edges() + nv);
-  std::vector<double> diag(nv);
-  for (int v = 0; v < nv; ++v) diag[v] = std::max(area[v], 1e-9 * mean_area);  // isolated: kept
+  trip.reserve(2 * m.n_edges() + nv);
+  std::vector<double> diag = mass;
   for (auto e : m.edges()) {
     if (!skip_edges.empty() && skip_edges[e.idx()]) continue;
     const double w = t * std::max(cot_weight(m, e), 0.0);
@@ -112,11 +113,11 @@ std::vector<Eigen::Matrix3d> smooth_tensors(const TriMesh& m, const std::vector<
   for (int v = 0; v < nv; ++v) trip.emplace_back(v, v, diag[v]);
   SparseMatrix lhs(nv, nv);
   lhs.setFromTriplets(trip.begin(), trip.end());
-  // The six components of the symmetric tensors, weighted by area.
+  // The six components of the symmetric tensors, weighted by mass.
   static constexpr int kRow[6] = {0, 1, 2, 0, 0, 1}, kCol[6] = {0, 1, 2, 1, 2, 2};
   Eigen::MatrixXd rhs(nv, 6);
   for (int v = 0; v < nv; ++v)
-    for (int c = 0; c < 6; ++c) rhs(v, c) = std::max(area[v], 1e-9 * mean_area) * tensors[v](kRow[c], kCol[c]);
+    for (int c = 0; c < 6; ++c) rhs(v, c) = mass[v] * tensors[v](kRow[c], kCol[c]);
   SparseSolver solver;
   solver.factorize(lhs, "curvature smoothing");
   const Eigen::MatrixXd x = solver.solve(rhs);

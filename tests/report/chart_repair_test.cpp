@@ -52,39 +52,38 @@ TEST(ChartRepair, RefinementPastTheGrowthCapFailsNamingTheRegions) {
   EXPECT_EQ(kind.find(" at vertex "), std::string::npos) << kind;
 }
 
-TEST(ChartRepair, GrowthBelowOneOrRoundsPastTwentyAreRefused) {
-  const PolygonSoup input = read_mesh(std::string(WAVEQUAD_SHARED_MESHES) + "/fandisk.off");
+// remesh() refuses `options` before any stage runs, with `message` in the error.
+void expect_refused(const wavequad::v1::RemeshOptions& options, const std::string& message,
+                    const std::string& what_was_given) {
+  static const PolygonSoup input = read_mesh(std::string(WAVEQUAD_SHARED_MESHES) + "/fandisk.off");
   StageContext ctx;
+  try {
+    remesh(input, wavequad::v1::Constraints{}, options, ctx);
+    ADD_FAILURE() << what_was_given << " was accepted";
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+  }
+}
+
+TEST(ChartRepair, GrowthBelowOneOrRoundsPastTwentyAreRefused) {
   for (double growth : {0.5, 0.0, -2.0, std::nan(""), 1e9}) {
     wavequad::v1::RemeshOptions options;
     options.set_chart_repair_growth(growth);
-    try {
-      remesh(input, wavequad::v1::Constraints{}, options, ctx);
-      ADD_FAILURE() << "growth " << growth << " was accepted";
-    } catch (const InvalidInput& e) {
-      EXPECT_NE(std::string(e.what()).find("chart_repair_growth must be between 1 and 1000"), std::string::npos)
-          << e.what();
-    }
+    expect_refused(options, "chart_repair_growth must be between 1 and 1000", "growth " + std::to_string(growth));
   }
+  const PolygonSoup input = read_mesh(std::string(WAVEQUAD_SHARED_MESHES) + "/fandisk.off");
+  StageContext ctx;
   wavequad::v1::RemeshOptions options;
   options.set_chart_repair_rounds(21);
   EXPECT_THROW(remesh(input, wavequad::v1::Constraints{}, options, ctx), InvalidInput);
 }
 
 TEST(RemeshOptions, CurvatureSmoothingOutsideZeroToTenChartsIsRefused) {
-  const PolygonSoup input = read_mesh(std::string(WAVEQUAD_SHARED_MESHES) + "/fandisk.off");
-  StageContext ctx;
   for (double smoothing : {-0.5, 10.5, std::nan("")}) {
     wavequad::v1::RemeshOptions options;
     options.set_curvature_smoothing(smoothing);
-    try {
-      remesh(input, wavequad::v1::Constraints{}, options, ctx);
-      ADD_FAILURE() << "curvature smoothing " << smoothing << " was accepted";
-    } catch (const InvalidInput& e) {
-      EXPECT_NE(std::string(e.what()).find("curvature_smoothing must be between 0 and 10 charts"),
-                std::string::npos)
-          << e.what();
-    }
+    expect_refused(options, "curvature_smoothing must be between 0 and 10 charts",
+                   "curvature smoothing " + std::to_string(smoothing));
   }
 }
 
