@@ -262,6 +262,8 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
       t.figure("edge_energy", art.wave.edge_energy);
       t.figure("norm_energy", art.wave.norm_energy);
       t.figure("rank_energy", art.wave.rank_energy);
+      t.figure("corner_lines", art.wave.corner_parity.lines);
+      t.figure("corner_parity_violations", art.wave.corner_parity.violated);
       t.done();
     }
     {

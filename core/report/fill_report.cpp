@@ -56,6 +56,8 @@ void fill_wave(const WaveResult& w, v1::WaveStageReport& r) {
   r.set_rank_energy(w.rank_energy);
   r.set_total_energy(w.edge_energy + w.norm_energy + w.rank_energy);
   *r.mutable_vertex_residual() = summarize(w.vertex_residual);
+  r.set_corner_lines(uint64_t(std::max(0, w.corner_parity.lines)));
+  r.set_corner_parity_violations(uint64_t(std::max(0, w.corner_parity.violated)));
 }
 
 void fill_msc(const QuasiDualComplex& c, v1::MscStageReport& r) {

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "core/common/errors.h"
+#include "core/field/geometry.h"
 #include "core/wave/block_system.h"
 #include "core/wave/reduced_system.h"
 
@@ -143,6 +144,42 @@ WaveProblem make_wave_problem(const TriMesh& mesh, const FieldResult& fields,
       problem.kind[v] = feature_kind(mesh, fields, static_cast<int>(v));
   }
 
+  // Feature lines from corner to corner: walked from each corner along
+  // feature edges through vertices with two of them, kept once (from the
+  // lower corner); lines ending at a junction or a free end, and loops back
+  // to their corner, hold no parity.
+  if (has_features && has_corners) {
+    const auto& feature_edge = fields.features.edge_is_feature;
+    const auto& corner = fields.features.vertex_is_corner;
+    auto feature_degree = [&](TriMesh::VertexHandle vh) {
+      int d = 0;
+      for (auto eh : mesh.ve_range(vh)) d += feature_edge[eh.idx()] != 0;
+      return d;
+    };
+    for (auto start : mesh.vertices()) {
+      if (!corner[start.idx()]) continue;
+      for (auto h0 : mesh.voh_range(start)) {
+        if (!feature_edge[mesh.edge_handle(h0).idx()]) continue;
+        CornerLine line;
+        line.a = start.idx();
+        auto h = h0;
+        for (size_t steps = 0; steps <= ne; ++steps) {
+          line.edges.push_back(mesh.edge_handle(h).idx());
+          const auto v = mesh.to_vertex_handle(h);
+          if (corner[v.idx()]) {
+            line.b = v.idx();
+            break;
+          }
+          if (feature_degree(v) != 2) break;
+          auto next = h;
+          for (auto g : mesh.voh_range(v))
+            if (feature_edge[mesh.edge_handle(g).idx()] && mesh.edge_handle(g) != mesh.edge_handle(h)) next = g;
+          h = next;
+        }
+        if (line.b > line.a) problem.corner_lines.push_back(std::move(line));
+      }
+    }
+  }
   // Barycentric areas from the edge lengths (Heron), so overridden lengths
   // give consistent areas.
   problem.vertex_area.assign(nv, 0.0);
@@ -169,6 +206,26 @@ WaveProblem make_wave_problem(const TriMesh& mesh, const FieldResult& fields,
   for (double& a : problem.vertex_area)
     if (!(a > 0)) a = 1e-6 * mean_area;
   return problem;
+}
+
+CornerParity corner_parity(const WaveProblem& problem, const std::vector<Vector4d>& f) {
+  if (static_cast<int>(f.size()) != problem.num_vertices)
+    throw InvalidInput("corner parity: " + std::to_string(f.size()) + " values for " +
+                       std::to_string(problem.num_vertices) + " vertices");
+  CornerParity out;
+  for (const CornerLine& line : problem.corner_lines) {
+    double sides = 0;
+    for (int e : line.edges) sides += (std::abs(problem.edges[e].alpha) + std::abs(problem.edges[e].beta)) / kPi;
+    if (!(sides > 0)) continue;
+    ++out.lines;
+    const double odd = std::max(1.0, 2 * std::round((sides - 1) / 2) + 1);
+    const double even = std::max(2.0, 2 * std::round(sides / 2));
+    const double off_odd = std::abs(std::log(sides / odd)), off_even = std::abs(std::log(sides / even));
+    if (off_odd == off_even) continue;
+    const bool opposite = (f[line.a][0] < 0) != (f[line.b][0] < 0);
+    out.violated += opposite != (off_odd < off_even);
+  }
+  return out;
 }
 
 WaveEnergy wave_energy(const WaveProblem& problem, const std::vector<Vector4d>& f, double w_norm,
@@ -303,16 +360,18 @@ WaveResult solve_wave(const WaveProblem& problem, const WaveOptions& options, St
   result.norm_energy = energy.norm;
   result.rank_energy = energy.rank;
   result.vertex_residual = wave_vertex_residual(problem, f, options.w_norm, options.w_rank);
+  result.corner_parity = corner_parity(problem, f);
   result.f = std::move(f);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ctx.log().info(
       "wave: {} vertices, {} init, {} method: {} inverse iterations, {} LM iterations ({} accepted, "
-      "{} factorizations, {}); E = {:.3e} (edge {:.3e}, norm {:.3e}, rank {:.3e}); {:.3f} s",
+      "{} factorizations, {}); E = {:.3e} (edge {:.3e}, norm {:.3e}, rank {:.3e}); corner parity violated on {} "
+      "of {} lines; {:.3f} s",
       nv, options.init == WaveInit::Linear ? "linear" : options.init == WaveInit::Seed ? "seed" : "pgp",
       options.method == WaveMethod::Direct ? "direct" : "indirect", result.init_iterations,
       result.iterations, result.accepted_steps, result.factorizations, result.stop_reason, energy.total(), energy.edge,
-      energy.norm, energy.rank, seconds);
+      energy.norm, energy.rank, result.corner_parity.violated, result.corner_parity.lines, seconds);
   ctx.progress(1.0, "done");
   return result;
 }

@@ -97,11 +97,19 @@ struct WaveEdge {
 // Everything eq. 19 reads. The wave never looks at positions, only at edge
 // lengths through alpha/beta, so a test may build a problem on a mesh whose
 // geometry is not its embedding (a flat torus).
+// A feature line between two distinct corners, as the edges of the problem
+// from corner a to corner b.
+struct CornerLine {
+  int a = -1, b = -1;
+  std::vector<int> edges;
+};
+
 struct WaveProblem {
   int num_vertices = 0;
   std::vector<WaveEdge> edges;
   std::vector<WaveVertexKind> kind;  // per vertex
   std::vector<double> vertex_area;   // barycentric area, the init's mass matrix
+  std::vector<CornerLine> corner_lines;
 };
 
 // Builds the problem from the refined mesh and its fields. `edge_length`
@@ -110,6 +118,20 @@ struct WaveProblem {
 // the mesh (sizes, non-positive or non-finite mu/eta), naming the edge.
 WaveProblem make_wave_problem(const TriMesh& mesh, const FieldResult& fields,
                               const std::vector<double>& edge_length = {});
+
+// Corner parity (ALGORITHM.md §5 pitfalls): the wave has an extremum at
+// every corner, and along a feature line its sign flips once per chart side,
+// so a line holding P chart sides (sum of (|alpha| + |beta|) / pi over its
+// edges) wants an odd count of sides, corners of opposite signs, or an even
+// count, equal signs: whichever whole count k (at least 1) is nearer P in
+// ratio, |log(P / k)|. A line whose corners have the other relation makes
+// the wave compress or stretch along it by a chart side. Lines equally near
+// both are counted as satisfied.
+struct CornerParity {
+  int lines = 0;
+  int violated = 0;
+};
+CornerParity corner_parity(const WaveProblem& problem, const std::vector<Eigen::Vector4d>& f);
 
 // The terms of eq. 19 for a given f (the edge term is the sum over both
 // rows of every edge).
@@ -137,6 +159,7 @@ struct WaveResult {
   int accepted_steps = 0;
   int init_iterations = 0;       // inverse iterations of the linear init
   int factorizations = 0;        // of the LM steps (fewer than iterations with reuse)
+  CornerParity corner_parity;    // of the result
   double init_energy = 0;        // eq. 19 right after the initialization
   std::vector<double> energy_history;  // optimized energy after init and each accepted step
   std::string stop_reason;

@@ -67,6 +67,35 @@ TEST(WaveFlat, SquareRecoversTheStandingWave) {
   EXPECT_EQ(along_y, 2 * 99);
 }
 
+// Along x the unit square holds 1 / 0.2 = 5 chart sides (odd: corners of
+// opposite signs), along y 1 / 0.125 = 8 (even: equal signs).
+TEST(WaveFlat, CornerParityOfTheSquare) {
+  FlatCase c = test::make_flat_square(20, 0.0, kMu, kEta);
+  const WaveProblem p = make_wave_problem(c.mesh, c.fields);
+  ASSERT_EQ(p.corner_lines.size(), 4u);
+  for (const CornerLine& line : p.corner_lines) {
+    EXPECT_EQ(p.kind[line.a], WaveVertexKind::Corner);
+    EXPECT_EQ(p.kind[line.b], WaveVertexKind::Corner);
+    EXPECT_EQ(line.edges.size(), 20u);
+  }
+  StageContext ctx;
+  const WaveResult r = solve_wave(p, WaveOptions{}, ctx);
+  EXPECT_EQ(r.corner_parity.lines, 4);
+  EXPECT_EQ(r.corner_parity.violated, 0);
+  // All corners +1: both lines along x want opposite signs.
+  const std::vector<Eigen::Vector4d> flat(p.num_vertices, Eigen::Vector4d(1, 0, 0, 0));
+  EXPECT_EQ(corner_parity(p, flat).violated, 2);
+  // One corner flipped: its two lines.
+  std::vector<Eigen::Vector4d> flipped = r.f;
+  flipped[p.corner_lines[0].a] *= -1;
+  EXPECT_EQ(corner_parity(p, flipped).violated, 2);
+  // A line shorter than one chart side (0.45) still wants opposite signs.
+  FlatCase short_x = test::make_flat_square(20, 0.0, 1 / 0.45, kEta);
+  const WaveProblem q = make_wave_problem(short_x.mesh, short_x.fields);
+  EXPECT_EQ(corner_parity(q, std::vector<Eigen::Vector4d>(q.num_vertices, Eigen::Vector4d(1, 0, 0, 0))).violated, 2);
+  EXPECT_THROW(corner_parity(q, {}), InvalidInput);
+}
+
 TEST(WaveFlat, SquareVertexResidualSumsToTheEnergy) {
   FlatCase c = test::make_flat_square(20, 0.0, kMu, kEta);
   const WaveProblem p = make_wave_problem(c.mesh, c.fields);
@@ -185,6 +214,8 @@ TEST(WaveFlat, LShapeKeepsFeaturesAndHasExtremaAtAllCorners) {
   }
   EXPECT_EQ(corners, 6);
   EXPECT_LT(r.energy(), 1e-12);
+  EXPECT_EQ(r.corner_parity.lines, 6);
+  EXPECT_EQ(r.corner_parity.violated, 0);
 }
 
 TEST(WaveFlat, SeedInitializationReachesTheSameWave) {
