@@ -74,6 +74,12 @@ TEST(WaveMeshes, FandiskConstraintsHoldExactlyAndEnergyDecreases) {
   // 2.5 times stronger here).
   EXPECT_GT(unit, 0.985 * p.num_vertices);
   EXPECT_LT(max_cc, 1.05);
+  // fandisk's feature graph has 33 lines from corner to corner, the same
+  // unrefined as refined (the pipeline's report at 2000 quads).
+  EXPECT_EQ(p.corner_lines.size(), 33u);
+  EXPECT_EQ(r.corner_parity.lines, 33);
+  EXPECT_LE(r.corner_parity.violated, r.corner_parity.lines);
+  std::printf("fandisk corner parity: %d of %d lines violated\n", r.corner_parity.violated, r.corner_parity.lines);
 }
 
 // The two gauges agree up to rounding amplified over the LM steps (a gauge
@@ -88,6 +94,7 @@ void expect_gauge_invariant(const WaveOptions& options, double tolerance) {
   test::randomize_gauge(c.surface.mesh, changed, 11);
   const WaveResult r = solve_wave(make_wave_problem(c.surface.mesh, changed), options, ctx);
   EXPECT_EQ(r.iterations, base.iterations);
+  EXPECT_EQ(r.corner_parity.violated, base.corner_parity.violated);
   double diff = 0;
   for (size_t v = 0; v < r.f.size(); ++v) diff = std::max(diff, std::abs(r.f[v][0] - base.f[v][0]));
   std::printf("fandisk gauge change: max |cc difference| = %.3g\n", diff);
