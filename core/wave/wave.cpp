@@ -213,7 +213,12 @@ CornerParity corner_parity(const WaveProblem& problem, const std::vector<Vector4
     throw InvalidInput("corner parity: " + std::to_string(f.size()) + " values for " +
                        std::to_string(problem.num_vertices) + " vertices");
   CornerParity out;
+  const int ne = static_cast<int>(problem.edges.size());
   for (const CornerLine& line : problem.corner_lines) {
+    if (line.a < 0 || line.a >= problem.num_vertices || line.b < 0 || line.b >= problem.num_vertices)
+      throw InvalidInput("corner parity: a corner line ends at a vertex outside the problem");
+    for (int e : line.edges)
+      if (e < 0 || e >= ne) throw InvalidInput("corner parity: a corner line names " + edge_name(e) + ", not in the problem");
     double sides = 0;
     for (int e : line.edges) sides += (std::abs(problem.edges[e].alpha) + std::abs(problem.edges[e].beta)) / kPi;
     if (!(sides > 0)) continue;

@@ -94,6 +94,12 @@ TEST(WaveFlat, CornerParityOfTheSquare) {
   const WaveProblem q = make_wave_problem(short_x.mesh, short_x.fields);
   EXPECT_EQ(corner_parity(q, std::vector<Eigen::Vector4d>(q.num_vertices, Eigen::Vector4d(1, 0, 0, 0))).violated, 2);
   EXPECT_THROW(corner_parity(q, {}), InvalidInput);
+  WaveProblem broken = q;
+  broken.corner_lines[0].edges.push_back(static_cast<int>(q.edges.size()));
+  EXPECT_THROW(corner_parity(broken, flat), InvalidInput);
+  broken = q;
+  broken.corner_lines[0].b = q.num_vertices;
+  EXPECT_THROW(corner_parity(broken, flat), InvalidInput);
 }
 
 TEST(WaveFlat, SquareVertexResidualSumsToTheEnergy) {
