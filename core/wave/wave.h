@@ -94,9 +94,6 @@ struct WaveEdge {
   int8_t k0 = 0, k1 = 0;
 };
 
-// Everything eq. 19 reads. The wave never looks at positions, only at edge
-// lengths through alpha/beta, so a test may build a problem on a mesh whose
-// geometry is not its embedding (a flat torus).
 // A feature line between two distinct corners, as the edges of the problem
 // from corner a to corner b.
 struct CornerLine {
@@ -104,12 +101,15 @@ struct CornerLine {
   std::vector<int> edges;
 };
 
+// Everything eq. 19 reads. The wave never looks at positions, only at edge
+// lengths through alpha/beta, so a test may build a problem on a mesh whose
+// geometry is not its embedding (a flat torus).
 struct WaveProblem {
   int num_vertices = 0;
   std::vector<WaveEdge> edges;
   std::vector<WaveVertexKind> kind;  // per vertex
   std::vector<double> vertex_area;   // barycentric area, the init's mass matrix
-  std::vector<CornerLine> corner_lines;
+  std::vector<CornerLine> corner_lines;  // read by corner_parity only
 };
 
 // Builds the problem from the refined mesh and its fields. `edge_length`
