@@ -144,42 +144,24 @@ WaveProblem make_wave_problem(const TriMesh& mesh, const FieldResult& fields,
       problem.kind[v] = feature_kind(mesh, fields, static_cast<int>(v));
   }
 
-  // Feature lines from corner to corner: walked from each corner along
-  // feature edges through vertices with two of them, kept once (from the
-  // lower corner); lines ending at a junction or a free end, and loops back
-  // to their corner, hold no parity.
-  if (has_features && has_corners) {
-    const auto& feature_edge = fields.features.edge_is_feature;
-    const auto& corner = fields.features.vertex_is_corner;
-    auto feature_degree = [&](TriMesh::VertexHandle vh) {
-      int d = 0;
-      for (auto eh : mesh.ve_range(vh)) d += feature_edge[eh.idx()] != 0;
-      return d;
-    };
-    for (auto start : mesh.vertices()) {
-      if (!corner[start.idx()]) continue;
-      for (auto h0 : mesh.voh_range(start)) {
-        if (!feature_edge[mesh.edge_handle(h0).idx()]) continue;
-        CornerLine line;
-        line.a = start.idx();
-        auto h = h0;
-        for (size_t steps = 0; steps <= ne; ++steps) {
-          line.edges.push_back(mesh.edge_handle(h).idx());
-          const auto v = mesh.to_vertex_handle(h);
-          if (corner[v.idx()]) {
-            line.b = v.idx();
-            break;
-          }
-          if (feature_degree(v) != 2) break;
-          auto next = h;
-          for (auto g : mesh.voh_range(v))
-            if (feature_edge[mesh.edge_handle(g).idx()] && mesh.edge_handle(g) != mesh.edge_handle(h)) next = g;
-          h = next;
-        }
-        if (line.b > line.a) problem.corner_lines.push_back(std::move(line));
+  // Feature lines from corner to corner: the field stage's polylines, which
+  // end at every corner and junction, with distinct corners at both ends.
+  if (has_features && has_corners)
+    for (const FeaturePolyline& pl : fields.features.polylines) {
+      const std::vector<int>& pv = pl.vertices;
+      if (pl.closed || pv.size() < 2 || pv.front() == pv.back()) continue;
+      if (!fields.features.vertex_is_corner[pv.front()] || !fields.features.vertex_is_corner[pv.back()]) continue;
+      CornerLine line;
+      line.a = pv.front(), line.b = pv.back();
+      for (size_t i = 0; i + 1 < pv.size(); ++i) {
+        const auto h = mesh.find_halfedge(mesh.vertex_handle(pv[i]), mesh.vertex_handle(pv[i + 1]));
+        if (!h.is_valid())
+          throw InvalidInput("wave: feature polyline vertices " + std::to_string(pv[i]) + " and " +
+                             std::to_string(pv[i + 1]) + " share no edge");
+        line.edges.push_back(mesh.edge_handle(h).idx());
       }
+      problem.corner_lines.push_back(std::move(line));
     }
-  }
   // Barycentric areas from the edge lengths (Heron), so overridden lengths
   // give consistent areas.
   problem.vertex_area.assign(nv, 0.0);
@@ -217,10 +199,11 @@ CornerParity corner_parity(const WaveProblem& problem, const std::vector<Vector4
   for (const CornerLine& line : problem.corner_lines) {
     if (line.a < 0 || line.a >= problem.num_vertices || line.b < 0 || line.b >= problem.num_vertices)
       throw InvalidInput("corner parity: a corner line ends at a vertex outside the problem");
-    for (int e : line.edges)
-      if (e < 0 || e >= ne) throw InvalidInput("corner parity: a corner line names " + edge_name(e) + ", not in the problem");
     double sides = 0;
-    for (int e : line.edges) sides += (std::abs(problem.edges[e].alpha) + std::abs(problem.edges[e].beta)) / kPi;
+    for (int e : line.edges) {
+      if (e < 0 || e >= ne) throw InvalidInput("corner parity: a corner line names " + edge_name(e) + ", not in the problem");
+      sides += (std::abs(problem.edges[e].alpha) + std::abs(problem.edges[e].beta)) / kPi;
+    }
     if (!(sides > 0)) continue;
     ++out.lines;
     const double odd = std::max(1.0, 2 * std::round((sides - 1) / 2) + 1);

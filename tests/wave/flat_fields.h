@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 
+#include "core/field/features.h"
 #include "core/field/fields.h"
 #include "core/mesh/primitives.h"
 #include "core/mesh/surface.h"
@@ -38,7 +39,8 @@ inline Eigen::Vector2d parameter_vector(const FlatCase& c, OpenMesh::HalfedgeHan
 
 // Fills tangents, cross field, edge frames, matchings and sizes for a
 // constant frame (all vertex representatives X_v = X). Features: boundary
-// edges and vertices; corners: boundary vertices with turning angle >= 45°.
+// edges and vertices; corners, polylines and feature tangents from
+// finish_features (turning angle above 45°).
 inline void fill_constant_fields(FlatCase& c) {
   TriMesh& m = c.mesh;
   FieldResult& f = c.fields;
@@ -56,8 +58,6 @@ inline void fill_constant_fields(FlatCase& c) {
   f.sizes.log_mu.resize(ne);
   f.sizes.log_eta.resize(ne);
   f.features.edge_is_feature.assign(ne, 0);
-  f.features.vertex_is_feature.assign(nv, 0);
-  f.features.vertex_is_corner.assign(nv, 0);
   c.edge_length.resize(ne);
   for (size_t e = 0; e < ne; ++e) {
     const auto eh = m.edge_handle(static_cast<int>(e));
@@ -82,22 +82,11 @@ inline void fill_constant_fields(FlatCase& c) {
         wrap_mod4(static_cast<int>(std::lround((f.cross.vertex_angle[v0] - at_v0) / (M_PI / 2)))));
     f.frames.matching[e][1] = static_cast<int8_t>(
         wrap_mod4(static_cast<int>(std::lround((f.cross.vertex_angle[v1] - at_v1) / (M_PI / 2)))));
-    if (m.is_boundary(eh)) {
-      f.features.edge_is_feature[e] = 1;
-      f.features.vertex_is_feature[v0] = f.features.vertex_is_feature[v1] = 1;
-    }
+    if (m.is_boundary(eh)) f.features.edge_is_feature[e] = 1;
   }
-  for (auto vh : m.vertices()) {
-    if (!m.is_boundary(vh)) continue;
-    // Turning angle between the two boundary edges at vh.
-    Eigen::Vector2d in, out;
-    for (auto h : m.voh_range(vh))
-      if (m.is_boundary(h)) out = parameter_vector(c, h);
-    for (auto h : m.vih_range(vh))
-      if (m.is_boundary(h)) in = parameter_vector(c, h);
-    const double turn = std::abs(std::atan2(in.x() * out.y() - in.y() * out.x(), in.dot(out)));
-    if (turn >= M_PI / 4) f.features.vertex_is_corner[vh.idx()] = 1;
-  }
+  // Vertex flags, corners, polylines and feature tangents as the field
+  // stage finds them from the feature edges.
+  finish_features(m, f.tangents, {}, FieldOptions{}, f.features);
 }
 
 // nx x ny cells over [0,lx] x [0,ly]; `keep(i, j)` selects cells (L shapes).
