@@ -26,6 +26,9 @@ void add_remesh_flags(Args& args) {
   args.option("curvature-smoothing", "0",
               "diffusion length of the curvature before the cross field follows it, in charts (0-10);\n"
               "      about 1 removes most singularities a scan's noise makes, at some cost in alignment");
+  args.option("curvature-coherence", "0",
+              "p (0-4): the cross field follows the curvature with its confidence times coherence^p;\n"
+              "      1 drops most singularities a scan's noise makes and keeps coherent directions");
   args.option("max-file-mb", "1024", "largest input file, MiB");
   args.option("max-vertices", "20000000", "largest input vertex count");
   args.option("max-refined-vertices", std::to_string(kDefaultMaxRefinedVertices), "largest vertex count after refinement (the wave needs about 30 KB per vertex)");
@@ -101,6 +104,11 @@ RemeshRequestSpec remesh_spec_from_flags(const Args& args) {
     throw UsageError("remesh: --curvature-smoothing must be between 0 and " +
                      std::to_string(int(kMaxCurvatureSmoothing)) + " charts");
   if (smoothing > 0) spec.options.set_curvature_smoothing(smoothing);
+  const double coherence = args.number("curvature-coherence");
+  if (!(coherence >= 0 && coherence <= kMaxCurvatureCoherence))
+    throw UsageError("remesh: --curvature-coherence must be between 0 and " +
+                     std::to_string(int(kMaxCurvatureCoherence)));
+  if (coherence > 0) spec.options.set_curvature_coherence(coherence);
   long long mb = args.integer("max-file-mb");
   long long mv = args.integer("max-vertices");
   long long mr = args.integer("max-refined-vertices");

@@ -168,6 +168,11 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
     throw InvalidInput("options: curvature_smoothing must be between 0 and " +
                        std::to_string(int(kMaxCurvatureSmoothing)) + " charts, got " +
                        std::to_string(options.curvature_smoothing()));
+  if (options.has_curvature_coherence() &&
+      !(options.curvature_coherence() >= 0 && options.curvature_coherence() <= kMaxCurvatureCoherence))
+    throw InvalidInput("options: curvature_coherence must be between 0 and " +
+                       std::to_string(int(kMaxCurvatureCoherence)) + ", got " +
+                       std::to_string(options.curvature_coherence()));
   if (options.has_chart_repair_growth() &&
       !(options.chart_repair_growth() >= 1 && options.chart_repair_growth() <= kMaxChartRepairGrowth))
     throw InvalidInput("options: chart_repair_growth must be between 1 and " +
@@ -200,6 +205,7 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
   if (targets.has_w_aniso()) fopt.w_aniso = targets.w_aniso();
   if (options.max_refined_vertices() > 0) fopt.max_refined_vertices = options.max_refined_vertices();
   if (options.has_curvature_smoothing()) fopt.curvature_smoothing = options.curvature_smoothing();
+  if (options.has_curvature_coherence()) fopt.curvature_coherence = options.curvature_coherence();
   set_chart_targets(art.sizing, fopt);
 
   // 2-4. fields, wave, msc; charts that are not valid disks with 4 sides

@@ -59,6 +59,10 @@ void check_options(const FieldOptions& o) {
     throw InvalidInput("field weights w_size, w_smooth, w_aniso must be non-negative");
   if (!(o.curvature_smoothing >= 0) || !std::isfinite(o.curvature_smoothing))
     throw InvalidInput("field option curvature_smoothing must be a non-negative number of charts");
+  if (!(o.curvature_coherence >= 0) || !std::isfinite(o.curvature_coherence))
+    throw InvalidInput("field option curvature_coherence must be a non-negative exponent");
+  if (!(o.curvature_coherence_length >= 0) || !std::isfinite(o.curvature_coherence_length))
+    throw InvalidInput("field option curvature_coherence_length must be a non-negative number of charts");
   if (o.curvature_rings < 1) throw InvalidInput("field option curvature_rings must be at least 1");
   if (!(o.refine_again_split_fraction >= 0 && o.refine_again_split_fraction <= 1))
     throw InvalidInput("field option refine_again_split_fraction must be in [0, 1]");
@@ -84,6 +88,8 @@ FieldResult compute_fields(Surface& surface, const wavequad::v1::Constraints& co
   // The curvature comes from the mesh as given and is carried through
   // refinement, so the field does not depend on it.
   std::vector<Eigen::Matrix3d> tensors = curvature_tensors(m, opt, r.features.edge_is_feature);
+  // Measured once, on the input mesh as the tensors are, and carried.
+  std::vector<double> coherence;
   if (opt.curvature_smoothing > 0)
     tensors = smooth_tensors(m, tensors, opt.curvature_smoothing * std::min(opt.target_mu, opt.target_eta),
                              r.features.edge_is_feature);
@@ -99,6 +105,12 @@ FieldResult compute_fields(Surface& surface, const wavequad::v1::Constraints& co
     }
     ctx.progress(base, "curvature");
     r.curvature = curvature_from_tensors(m, r.tangents, tensors, opt);
+    if (round == 0 && opt.curvature_coherence > 0)
+      coherence = curvature_coherence(m, r.tangents, r.curvature,
+                                      opt.curvature_coherence_length * std::min(opt.target_mu, opt.target_eta),
+                                      r.features.edge_is_feature);
+    for (size_t v = 0; v < coherence.size(); ++v)
+      r.curvature.confidence[v] *= std::pow(coherence[v], opt.curvature_coherence);
     ctx.check_cancelled();
     ctx.progress(base + 0.2 * span, "cross field");
     auto strokes = stroke_targets(rc.strokes, surface, r.tangents, opt.stroke_max_distance);
@@ -143,6 +155,8 @@ FieldResult compute_fields(Surface& surface, const wavequad::v1::Constraints& co
     RefineResult rr = refine_to_lengths(surface, max_len, r.features.edge_is_feature, tags, ro, ctx);
     last_split_fraction = static_cast<double>(rr.split_edges) / static_cast<double>(max_len.size());
     carry_tensors(tensors, rr.split_ends);
+    if (!coherence.empty())
+      for (const auto& ends : rr.split_ends) coherence.push_back(0.5 * (coherence[ends[0]] + coherence[ends[1]]));
     ++r.refinement_rounds;
     ctx.log().debug("fields: refinement round {} split {} edges, flipped {} ({} vertices)",
                     r.refinement_rounds, rr.split_edges, rr.flipped_edges, m.n_vertices());

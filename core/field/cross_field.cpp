@@ -31,6 +31,59 @@ void add_block(std::vector<Eigen::Triplet<double>>& t, int r, int c, cd z) {
 
 }  // namespace
 
+std::vector<double> curvature_coherence(const TriMesh& m, const TangentSpaces& ts, const CurvatureField& k,
+                                        double length, const std::vector<uint8_t>& skip_edges) {
+  const int nv = static_cast<int>(m.n_vertices());
+  std::vector<double> out(nv, 1.0);
+  if (!(length > 0) || nv == 0) return out;
+  if (k.confidence.size() != static_cast<size_t>(nv) || k.max_dir_angle.size() != static_cast<size_t>(nv))
+    throw InvalidInput("curvature coherence: the curvature has " + std::to_string(k.confidence.size()) +
+                       " vertices, the mesh " + std::to_string(nv));
+  // The lumped mass, kept positive so an isolated vertex keeps its values.
+  std::vector<double> mass = vertex_areas(m);
+  double mean_area = 0;
+  for (double a : mass) mean_area += a;
+  mean_area = mean_area > 0 ? mean_area / nv : 1.0;
+  for (double& a : mass) a = std::max(a, 1e-9 * mean_area);
+  const double t = length * length;
+  std::vector<Eigen::Triplet<double>> plain, connection;
+  std::vector<double> diag = mass;
+  for (auto e : m.edges()) {
+    if (!skip_edges.empty() && skip_edges[e.idx()]) continue;
+    const double w = t * std::max(cot_weight(m, e), 0.0);
+    if (w == 0) continue;
+    auto h = m.halfedge_handle(e, 0);
+    const int a = m.from_vertex_handle(h).idx(), b = m.to_vertex_handle(h).idx();
+    const cd r = std::polar(1.0, 4 * ts.transport(h.idx(), m));  // u_b ~ r u_a
+    diag[a] += w, diag[b] += w;
+    plain.emplace_back(a, b, -w);
+    plain.emplace_back(b, a, -w);
+    add_block(connection, b, a, -w * r);
+    add_block(connection, a, b, -w * std::conj(r));
+  }
+  Eigen::VectorXd scalar_rhs(nv), cross_rhs(2 * nv);
+  for (int v = 0; v < nv; ++v) {
+    plain.emplace_back(v, v, diag[v]);
+    add_block(connection, v, v, diag[v]);
+    scalar_rhs[v] = mass[v] * k.confidence[v];
+    const cd z = mass[v] * k.confidence[v] * std::polar(1.0, 4 * k.max_dir_angle[v]);
+    cross_rhs[2 * v] = z.real();
+    cross_rhs[2 * v + 1] = z.imag();
+  }
+  SparseMatrix a(nv, nv), c(2 * nv, 2 * nv);
+  a.setFromTriplets(plain.begin(), plain.end());
+  c.setFromTriplets(connection.begin(), connection.end());
+  const Eigen::VectorXd spread = solve_spd(a, scalar_rhs, "curvature coherence");
+  const Eigen::VectorXd cross = solve_spd(c, cross_rhs, "curvature coherence");
+  for (int v = 0; v < nv; ++v) {
+    // |z~| <= confidence~ for the continuous heat flow (Kato's inequality);
+    // the clamp absorbs the discretization's excess.
+    const double z = std::hypot(cross[2 * v], cross[2 * v + 1]);
+    out[v] = spread[v] > 0 ? std::min(1.0, z / spread[v]) : 0.0;
+  }
+  return out;
+}
+
 std::vector<FieldSingularity> find_singularities(const TriMesh& m, const TangentSpaces& ts,
                                                  const std::vector<double>& psi) {
   std::vector<FieldSingularity> out;

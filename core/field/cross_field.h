@@ -26,6 +26,18 @@ CrossField compute_cross_field(const TriMesh& mesh, const TangentSpaces& tangent
                                const std::vector<DirectionTarget>& strokes,
                                const FieldOptions& options, StageContext& ctx);
 
+// Per vertex, how far the crosses the curvature asks for agree over a
+// diffusion length `length` (implicit heat flow, time length^2, on the cot
+// Laplacian with negative weights clamped, not across skip_edges): with
+// z_v = confidence_v e^{4 i theta_v} diffused by the connection Laplacian
+// (directions compared by parallel transport) and confidence_v by the plain
+// one, |z~_v| / confidence~_v, in [0, 1]. Near 1 on a cylinder or a fillet,
+// near 0 where the directions are noise (a scan's nearly umbilic patches).
+// length <= 0 gives 1 everywhere.
+std::vector<double> curvature_coherence(const TriMesh& mesh, const TangentSpaces& tangents,
+                                        const CurvatureField& curvature, double length,
+                                        const std::vector<uint8_t>& skip_edges = {});
+
 // Face indices of the cross field psi (ALGORITHM.md §3.2), nonzero ones only.
 std::vector<FieldSingularity> find_singularities(const TriMesh& mesh, const TangentSpaces& tangents,
                                                  const std::vector<double>& vertex_angle);

@@ -58,6 +58,18 @@ struct FieldOptions {
   // alignment, and with it Hausdorff distance (fandisk at 2000: 0.86 ->
   // 1.08 %), so it is off by default.
   double curvature_smoothing = 0.0;
+  // The curvature's confidence times coherence^p (p = curvature_coherence;
+  // 0 = off), the coherence measured over curvature_coherence_length charts
+  // (curvature_coherence in cross_field.h). Unlike curvature_smoothing it
+  // keeps every direction and only weakens where the directions disagree.
+  // Cross-field singularities, unrefined, p = 1 against 0: igea at 5000
+  // quads 32 (260; 58 with curvature_smoothing 1), at 2000 bunny_pmp 56
+  // (178), camelhead 36 (66), nefertiti 82 (144), the decimated bunny 38
+  // (66); fandisk 32 and eight 8 as before, but 3holes 32 (16), whose
+  // curvature lines turn fast, and modular_universal_joint 16 (12). Off by
+  // default for those.
+  double curvature_coherence = 0.0;
+  double curvature_coherence_length = 1.0;
   // Mean confidence below which the curvature gives no direction and the
   // smoothest field (smallest eigenvector) is taken instead.
   double min_mean_curvature_confidence = 0.02;

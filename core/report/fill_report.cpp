@@ -106,6 +106,7 @@ void fill_effective(const ReportInputs& in, v1::EffectiveOptions& e) {
     e.set_w_smooth(f->w_smooth);
     e.set_w_aniso(f->w_aniso);
     e.set_curvature_smoothing(f->curvature_smoothing);
+    e.set_curvature_coherence(f->curvature_coherence);
     e.set_max_curvature_ratio(f->max_curvature_ratio);
     e.set_samples_per_chart_side(f->samples_per_chart_side);
     e.set_max_refined_vertices(f->max_refined_vertices);

@@ -254,6 +254,82 @@ TEST(CurvatureSmoothing, RemovesTheSingularitiesOfCurvatureNoise) {
   EXPECT_LE(b.cross.singularities.size(), 20u);
 }
 
+// Coherence is 1 where the curvature asks for the same cross everywhere
+// (a plane with one constant direction), near 1 on the side of a cylinder,
+// whose directions are parallel, and 1 everywhere without a length.
+TEST(CurvatureCoherence, IsOneForAgreeingDirections) {
+  const TriMesh grid = make_grid(40, 40);
+  const TangentSpaces grid_ts = build_tangent_spaces(grid);
+  CurvatureField k;
+  k.confidence.assign(grid.n_vertices(), 0.7);
+  k.max_dir_angle.assign(grid.n_vertices(), 0.0);
+  for (auto v : grid.vertices())
+    k.max_dir_angle[v.idx()] = tangent_angle(grid, grid_ts, v.idx(), Eigen::Vector3d(1, 2, 0).normalized());
+  // Away from the boundary: there the angle coordinates scale the boundary
+  // vertices' half disks to whole ones (ALGORITHM.md §0).
+  const auto flat = curvature_coherence(grid, grid_ts, k, 0.05);
+  for (auto v : grid.vertices()) {
+    const auto p = grid.point(v);
+    if (std::min({p[0], p[1], 1 - p[0], 1 - p[1]}) > 0.3) EXPECT_NEAR(flat[v.idx()], 1.0, 1e-2);
+  }
+
+  const double height = 4;
+  const TriMesh cyl = make_cylinder(1.0, height, 96, 96, 8);
+  std::vector<uint8_t> rims(cyl.n_edges(), 0);
+  for (auto e : cyl.edges()) {
+    const auto a = cyl.point(cyl.from_vertex_handle(cyl.halfedge_handle(e, 0)));
+    const auto b = cyl.point(cyl.to_vertex_handle(cyl.halfedge_handle(e, 0)));
+    for (double z : {0.0, height}) rims[e.idx()] |= std::abs(a[2] - z) < 1e-9 && std::abs(b[2] - z) < 1e-9;
+  }
+  FieldOptions opt;
+  const TangentSpaces ts = build_tangent_spaces(cyl);
+  const CurvatureField curvature = compute_curvature(cyl, ts, opt, rims);
+  const auto coherence = curvature_coherence(cyl, ts, curvature, 0.5, rims);
+  double lowest = 1;
+  for (auto v : cyl.vertices()) {
+    const auto p = cyl.point(v);
+    if (p[2] > 1 && p[2] < height - 1) lowest = std::min(lowest, coherence[v.idx()]);
+  }
+  std::printf("cylinder side: coherence at least %.4f over half a radius\n", lowest);
+  EXPECT_GT(lowest, 0.95);
+  for (double x : curvature_coherence(cyl, ts, curvature, 0.0)) EXPECT_EQ(x, 1.0);
+}
+
+// The noisy sphere of the test above: the noise's directions disagree, so
+// its coherence is low, and the field that follows the curvature weighted
+// by it loses most of the noise's singularities.
+TEST(CurvatureCoherence, IsLowForCurvatureNoiseAndRemovesItsSingularities) {
+  TriMesh m = make_sphere(64);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> noise(-0.01, 0.01);
+  for (auto v : m.vertices()) m.set_point(v, m.point(v) * (1 + noise(rng)));
+  FieldOptions opt;
+  opt.target_mu = opt.target_eta = 0.15;
+  Surface s = make_surface(m);
+  const TangentSpaces ts = build_tangent_spaces(s.mesh);
+  const auto coherence = curvature_coherence(s.mesh, ts, compute_curvature(s.mesh, ts, opt), 0.15);
+  double mean = 0;
+  for (double x : coherence) mean += x / coherence.size();
+  opt.curvature_coherence = 1.0;
+  const FieldResult r = fields_of(s, opt);
+  std::printf("noisy sphere: mean coherence %.3f, %zu singularities with the confidence times it\n", mean,
+              r.cross.singularities.size());
+  EXPECT_LT(mean, 0.3);
+  EXPECT_DOUBLE_EQ(r.cross.index_sum(), 2.0);
+  EXPECT_LE(r.cross.singularities.size(), 20u);
+}
+
+TEST(CurvatureCoherence, ANegativeExponentOrLengthIsRefused) {
+  Surface s = make_surface(make_sphere(8));
+  FieldOptions opt;
+  opt.target_mu = opt.target_eta = 0.3;
+  opt.curvature_coherence = -1;
+  EXPECT_THROW(fields_of(s, opt), InvalidInput);
+  opt.curvature_coherence = 1;
+  opt.curvature_coherence_length = -1;
+  EXPECT_THROW(fields_of(s, opt), InvalidInput);
+}
+
 TEST(CurvatureSmoothing, ANegativeLengthIsRefused) {
   Surface s = make_surface(make_sphere(8));
   FieldOptions opt;

@@ -87,6 +87,14 @@ TEST(RemeshOptions, CurvatureSmoothingOutsideZeroToTenChartsIsRefused) {
   }
 }
 
+TEST(RemeshOptions, CurvatureCoherenceOutsideZeroToFourIsRefused) {
+  for (double p : {-0.5, 4.5, std::nan("")}) {
+    wavequad::v1::RemeshOptions options;
+    options.set_curvature_coherence(p);
+    expect_refused(options, "curvature_coherence must be between 0 and 4", "curvature coherence " + std::to_string(p));
+  }
+}
+
 TEST(ChartRepair, ReasonKindsDropVertexIds) {
   EXPECT_EQ(invalid_reason_kind("corner 1234 repeats"), "a repeated corner");
   EXPECT_EQ(invalid_reason_kind("boundary pinched at vertex 77"), "boundary pinched");
