@@ -88,8 +88,7 @@ FieldResult compute_fields(Surface& surface, const wavequad::v1::Constraints& co
   // The curvature comes from the mesh as given and is carried through
   // refinement, so the field does not depend on it.
   std::vector<Eigen::Matrix3d> tensors = curvature_tensors(m, opt, r.features.edge_is_feature);
-  // Measured once, on the input mesh as the tensors are, and carried.
-  std::vector<double> coherence;
+  std::vector<double> coherence;  // measured in round 0, on the input mesh as the tensors are, and carried
   if (opt.curvature_smoothing > 0)
     tensors = smooth_tensors(m, tensors, opt.curvature_smoothing * std::min(opt.target_mu, opt.target_eta),
                              r.features.edge_is_feature);

@@ -5,6 +5,7 @@
 #include <random>
 
 #include "core/common/errors.h"
+#include "core/field/curvature.h"
 #include "core/field/geometry.h"
 #include "core/field/tangent_space.h"
 #include "core/solve/sparse_solver.h"
@@ -39,41 +40,31 @@ std::vector<double> curvature_coherence(const TriMesh& m, const TangentSpaces& t
   if (k.confidence.size() != static_cast<size_t>(nv) || k.max_dir_angle.size() != static_cast<size_t>(nv))
     throw InvalidInput("curvature coherence: the curvature has " + std::to_string(k.confidence.size()) +
                        " vertices, the mesh " + std::to_string(nv));
-  // The lumped mass, kept positive so an isolated vertex keeps its values.
-  std::vector<double> mass = vertex_areas(m);
-  double mean_area = 0;
-  for (double a : mass) mean_area += a;
-  mean_area = mean_area > 0 ? mean_area / nv : 1.0;
-  for (double& a : mass) a = std::max(a, 1e-9 * mean_area);
-  const double t = length * length;
-  std::vector<Eigen::Triplet<double>> plain, connection;
-  std::vector<double> diag = mass;
+  // The plain heat flow for the confidence, and its connection version
+  // (the same weights, each times the edge's transport) for the crosses.
+  const HeatFlow flow = heat_flow(m, length, skip_edges);
+  const std::vector<double>& mass = flow.mass;
+  std::vector<Eigen::Triplet<double>> connection;
   for (auto e : m.edges()) {
-    if (!skip_edges.empty() && skip_edges[e.idx()]) continue;
-    const double w = t * std::max(cot_weight(m, e), 0.0);
+    const double w = flow.edge_weight[e.idx()];
     if (w == 0) continue;
     auto h = m.halfedge_handle(e, 0);
     const int a = m.from_vertex_handle(h).idx(), b = m.to_vertex_handle(h).idx();
     const cd r = std::polar(1.0, 4 * ts.transport(h.idx(), m));  // u_b ~ r u_a
-    diag[a] += w, diag[b] += w;
-    plain.emplace_back(a, b, -w);
-    plain.emplace_back(b, a, -w);
     add_block(connection, b, a, -w * r);
     add_block(connection, a, b, -w * std::conj(r));
   }
   Eigen::VectorXd scalar_rhs(nv), cross_rhs(2 * nv);
   for (int v = 0; v < nv; ++v) {
-    plain.emplace_back(v, v, diag[v]);
-    add_block(connection, v, v, diag[v]);
+    add_block(connection, v, v, flow.diagonal[v]);
     scalar_rhs[v] = mass[v] * k.confidence[v];
     const cd z = mass[v] * k.confidence[v] * std::polar(1.0, 4 * k.max_dir_angle[v]);
     cross_rhs[2 * v] = z.real();
     cross_rhs[2 * v + 1] = z.imag();
   }
-  SparseMatrix a(nv, nv), c(2 * nv, 2 * nv);
-  a.setFromTriplets(plain.begin(), plain.end());
+  SparseMatrix c(2 * nv, 2 * nv);
   c.setFromTriplets(connection.begin(), connection.end());
-  const Eigen::VectorXd spread = solve_spd(a, scalar_rhs, "curvature coherence");
+  const Eigen::VectorXd spread = solve_spd(flow.matrix, scalar_rhs, "curvature coherence");
   const Eigen::VectorXd cross = solve_spd(c, cross_rhs, "curvature coherence");
   for (int v = 0; v < nv; ++v) {
     // |z~| <= confidence~ for the continuous heat flow (Kato's inequality);

@@ -83,6 +83,36 @@ std::vector<Eigen::Matrix3d> curvature_tensors(const TriMesh& m, const FieldOpti
   return out;
 }
 
+HeatFlow heat_flow(const TriMesh& m, double length, const std::vector<uint8_t>& skip_edges) {
+  const int nv = static_cast<int>(m.n_vertices());
+  HeatFlow flow;
+  flow.mass = vertex_areas(m);
+  double mean_area = 0;
+  for (double a : flow.mass) mean_area += a;
+  mean_area = mean_area > 0 ? mean_area / nv : 1.0;
+  for (double& a : flow.mass) a = std::max(a, 1e-9 * mean_area);
+  const double t = length * length;
+  std::vector<Eigen::Triplet<double>> trip;
+  trip.reserve(2 * m.n_edges() + nv);
+  flow.edge_weight.assign(m.n_edges(), 0.0);
+  flow.diagonal = flow.mass;
+  for (auto e : m.edges()) {
+    if (!skip_edges.empty() && skip_edges[e.idx()]) continue;
+    const double w = t * std::max(cot_weight(m, e), 0.0);
+    if (w == 0) continue;
+    flow.edge_weight[e.idx()] = w;
+    const int a = m.from_vertex_handle(m.halfedge_handle(e, 0)).idx();
+    const int b = m.to_vertex_handle(m.halfedge_handle(e, 0)).idx();
+    flow.diagonal[a] += w, flow.diagonal[b] += w;
+    trip.emplace_back(a, b, -w);
+    trip.emplace_back(b, a, -w);
+  }
+  for (int v = 0; v < nv; ++v) trip.emplace_back(v, v, flow.diagonal[v]);
+  flow.matrix.resize(nv, nv);
+  flow.matrix.setFromTriplets(trip.begin(), trip.end());
+  return flow;
+}
+
 std::vector<Eigen::Matrix3d> smooth_tensors(const TriMesh& m, const std::vector<Eigen::Matrix3d>& tensors,
                                             double length, const std::vector<uint8_t>& skip_edges) {
   const int nv = static_cast<int>(m.n_vertices());
@@ -90,36 +120,15 @@ std::vector<Eigen::Matrix3d> smooth_tensors(const TriMesh& m, const std::vector<
     throw InvalidInput("curvature smoothing: " + std::to_string(tensors.size()) + " tensors for " +
                        std::to_string(nv) + " vertices");
   if (!(length > 0) || nv == 0) return tensors;
-  // The lumped mass, kept positive so an isolated vertex keeps its tensor.
-  std::vector<double> mass = vertex_areas(m);
-  double mean_area = 0;
-  for (double a : mass) mean_area += a;
-  mean_area = mean_area > 0 ? mean_area / nv : 1.0;
-  for (double& a : mass) a = std::max(a, 1e-9 * mean_area);
-  const double t = length * length;
-  std::vector<Eigen::Triplet<double>> trip;
-  trip.reserve(2 * m.n_edges() + nv);
-  std::vector<double> diag = mass;
-  for (auto e : m.edges()) {
-    if (!skip_edges.empty() && skip_edges[e.idx()]) continue;
-    const double w = t * std::max(cot_weight(m, e), 0.0);
-    if (w == 0) continue;
-    const int a = m.from_vertex_handle(m.halfedge_handle(e, 0)).idx();
-    const int b = m.to_vertex_handle(m.halfedge_handle(e, 0)).idx();
-    diag[a] += w, diag[b] += w;
-    trip.emplace_back(a, b, -w);
-    trip.emplace_back(b, a, -w);
-  }
-  for (int v = 0; v < nv; ++v) trip.emplace_back(v, v, diag[v]);
-  SparseMatrix lhs(nv, nv);
-  lhs.setFromTriplets(trip.begin(), trip.end());
+  const HeatFlow flow = heat_flow(m, length, skip_edges);
+  const std::vector<double>& mass = flow.mass;
   // The six components of the symmetric tensors, weighted by mass.
   static constexpr int kRow[6] = {0, 1, 2, 0, 0, 1}, kCol[6] = {0, 1, 2, 1, 2, 2};
   Eigen::MatrixXd rhs(nv, 6);
   for (int v = 0; v < nv; ++v)
     for (int c = 0; c < 6; ++c) rhs(v, c) = mass[v] * tensors[v](kRow[c], kCol[c]);
   SparseSolver solver;
-  solver.factorize(lhs, "curvature smoothing");
+  solver.factorize(flow.matrix, "curvature smoothing");
   const Eigen::MatrixXd x = solver.solve(rhs);
   std::vector<Eigen::Matrix3d> out(nv);
   for (int v = 0; v < nv; ++v) {

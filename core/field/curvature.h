@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 
 #include "core/field/fields.h"
+#include "core/solve/sparse_solver.h"
 
 namespace wq {
 
@@ -15,6 +16,17 @@ namespace wq {
 // flagged in skip_edges do not contribute.
 std::vector<Eigen::Matrix3d> curvature_tensors(const TriMesh& mesh, const FieldOptions& options,
                                                const std::vector<uint8_t>& skip_edges = {});
+
+// The implicit heat flow (M + t L) x = M x0, t = length^2, on the cot
+// Laplacian with negative weights clamped, not across skip_edges, that
+// smooth_tensors and curvature_coherence (cross_field.h) diffuse with.
+struct HeatFlow {
+  std::vector<double> mass;         // lumped, kept positive so an isolated vertex keeps its values
+  std::vector<double> edge_weight;  // t * max(cot, 0) per edge; 0 on skipped edges
+  std::vector<double> diagonal;     // mass plus the weights at the vertex
+  SparseMatrix matrix;              // M + t L
+};
+HeatFlow heat_flow(const TriMesh& mesh, double length, const std::vector<uint8_t>& skip_edges = {});
 
 // The tensors diffused over the surface for a length `length` (implicit
 // heat flow, time length^2, on the cotangent Laplacian with negative weights

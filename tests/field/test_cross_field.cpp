@@ -232,14 +232,20 @@ TEST(CurvatureSmoothing, KeepsConstantTensorsAndStopsAtFeatureEdges) {
   EXPECT_EQ(smooth_tensors(m, t, 0.0), t);
 }
 
-// A sphere with 1 % radial noise (a third of an edge): the curvature
-// directions are the noise's, and the field that follows them has 88
-// singularities. Smoothed over a chart, it has 14 (a sphere needs 8).
-TEST(CurvatureSmoothing, RemovesTheSingularitiesOfCurvatureNoise) {
+// A sphere with 1 % radial noise (a third of an edge).
+TriMesh noisy_sphere() {
   TriMesh m = make_sphere(64);
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> noise(-0.01, 0.01);
   for (auto v : m.vertices()) m.set_point(v, m.point(v) * (1 + noise(rng)));
+  return m;
+}
+
+// The noisy sphere's curvature directions are the noise's, and the field
+// that follows them has 88 singularities. Smoothed over a chart, it has 14
+// (a sphere needs 8).
+TEST(CurvatureSmoothing, RemovesTheSingularitiesOfCurvatureNoise) {
+  const TriMesh m = noisy_sphere();
   FieldOptions opt;
   opt.target_mu = opt.target_eta = 0.15;
   Surface raw = make_surface(m), smoothed = make_surface(m);
@@ -295,14 +301,11 @@ TEST(CurvatureCoherence, IsOneForAgreeingDirections) {
   for (double x : curvature_coherence(cyl, ts, curvature, 0.0)) EXPECT_EQ(x, 1.0);
 }
 
-// The noisy sphere of the test above: the noise's directions disagree, so
+// The noisy sphere: the noise's directions disagree, so
 // its coherence is low, and the field that follows the curvature weighted
 // by it loses most of the noise's singularities.
 TEST(CurvatureCoherence, IsLowForCurvatureNoiseAndRemovesItsSingularities) {
-  TriMesh m = make_sphere(64);
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> noise(-0.01, 0.01);
-  for (auto v : m.vertices()) m.set_point(v, m.point(v) * (1 + noise(rng)));
+  const TriMesh m = noisy_sphere();
   FieldOptions opt;
   opt.target_mu = opt.target_eta = 0.15;
   Surface s = make_surface(m);
