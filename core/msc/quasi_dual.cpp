@@ -635,10 +635,15 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
     }
     if (!seg.edges.empty()) segments.push_back(std::move(seg));
   };
-  for (int v = 0; v < ns; ++v)
-    if (s.on_boundary[v] && is_node[v]) trace_segment(v);
-  for (int e = 0; e < ne; ++e)  // cut loops without nodes (not expected)
-    if (s.edge_on_boundary(e) && seg_of_edge[e] < 0) trace_segment(s.edge_vertices[e][0]);
+  auto trace_segments = [&] {
+    segments.clear();
+    std::fill(seg_of_edge.begin(), seg_of_edge.end(), -1);
+    for (int v = 0; v < ns; ++v)
+      if (s.on_boundary[v] && is_node[v]) trace_segment(v);
+    for (int e = 0; e < ne; ++e)  // cut loops without nodes (not expected)
+      if (s.edge_on_boundary(e) && seg_of_edge[e] < 0) trace_segment(s.edge_vertices[e][0]);
+  };
+  trace_segments();
   for (int e = 0; e < ne; ++e) {
     if (!s.edge_on_boundary(e)) continue;
     const int seg = seg_of_edge[e];
@@ -853,7 +858,42 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
     euler = nvc - nec + static_cast<int>(faces.size());
     return border;
   };
-  auto region_shape = [&](const std::vector<int>& faces) {
+  // The border loops of a region, walked with the region on the left:
+  // at each vertex the walk turns through the region's faces to the
+  // next border edge, so a diagonal with the region on both sides is
+  // walked twice, once each way.
+  auto border_loops = [&](const std::vector<int>& faces) {
+    auto is_border = [&](int f, int k) {
+      const int e = s.face_edges[f][k];
+      return s.edge_on_boundary(e) || diag_of_edge[e] >= 0;
+    };
+    std::vector<std::vector<Halfedge>> loops;
+    std::vector<int> started;
+    for (int f0 : faces)
+      for (int k0 = 0; k0 < 3; ++k0) {
+        if (!is_border(f0, k0) || walked_corner[3 * f0 + k0]) continue;
+        std::vector<Halfedge> loop;
+        int f = f0, k = k0;
+        while (!walked_corner[3 * f + k]) {
+          walked_corner[3 * f + k] = 1;
+          started.push_back(3 * f + k);
+          const int w = s.face_vertices[f][(k + 1) % 3];
+          loop.push_back({s.face_vertices[f][k], w, s.face_edges[f][k]});
+          int g = f, j = (k + 1) % 3;
+          for (int turns = 0; !is_border(g, j) && turns < 1000; ++turns) {
+            g = s.other_face(s.face_edges[g][j], g);
+            j = s.face_vertices[g][0] == w ? 0 : s.face_vertices[g][1] == w ? 1 : 2;
+          }
+          f = g, k = j;
+        }
+        loops.push_back(std::move(loop));
+      }
+    for (int c : started) walked_corner[c] = 0;
+    return loops;
+  };
+  // With walk_faces, the loop is walked through the region's faces, so an
+  // outline that touches itself at a node (a pinch) is one loop too.
+  auto region_shape = [&](const std::vector<int>& faces, bool walk_faces = false) {
     RegionShape shape;
     int euler = 0;
     const std::vector<Halfedge> border = region_border(faces, euler);
@@ -863,6 +903,17 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
     }
     if (border.empty()) {
       shape.reason = "a closed surface without chart sides";
+      return shape;
+    }
+    if (walk_faces) {
+      std::vector<std::vector<Halfedge>> loops = border_loops(faces);
+      if (loops.size() != 1) {
+        shape.reason = "more than one boundary loop";
+        return shape;
+      }
+      shape.loop = std::move(loops[0]);
+      for (size_t i = 0; i < shape.loop.size(); ++i)
+        if (is_node[shape.loop[i].from]) shape.corner_pos.push_back(static_cast<int>(i));
       return shape;
     }
     for (size_t i = 0; i < border.size(); ++i) {
@@ -997,6 +1048,12 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
         return edge_length[e];
       };
     };
+    // The cut edge between cut vertices u and w, -1 if none.
+    auto edge_between_cut = [&](int u, int w) {
+      for (int k = s.vertex_edge_offset[u]; k < s.vertex_edge_offset[u + 1]; ++k)
+        if (s.other_vertex(s.vertex_edges[k], u) == w) return s.vertex_edges[k];
+      return -1;
+    };
     // Shortest path from a to b through the region's interior; empty if none.
     auto route = [&](int a, int b, int region) { return search.run(a, b, interior_step(b, region)); };
     // Up to center_split_candidates interior vertices that every target
@@ -1022,6 +1079,125 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
       for (const auto& r : ranked) vertices.push_back(r.second);
       return vertices;
     };
+    // Paths from x to every target, vertex-disjoint but at x, through the
+    // region's interior, as a maximum flow with unit vertex capacities
+    // (shortest augmenting paths); empty when fewer vertices than targets
+    // separate x from them.
+    std::vector<int> flow_id(ns, -1);
+    auto disjoint_paths = [&](int x, const std::vector<int>& targets, int region) {
+      const int m = static_cast<int>(targets.size());
+      std::vector<int> vertex_of;  // flow vertex i: entry 2i, exit 2i + 1; x first, then the targets
+      auto add_vertex = [&](int v) {
+        flow_id[v] = static_cast<int>(vertex_of.size());
+        vertex_of.push_back(v);
+      };
+      add_vertex(x);
+      for (int tv : targets) add_vertex(tv);
+      for (size_t head = 0; head < vertex_of.size(); ++head) {
+        if (head >= 1 && head <= static_cast<size_t>(m)) continue;  // paths end at a target
+        const int v = vertex_of[head];
+        for (int k = s.vertex_edge_offset[v]; k < s.vertex_edge_offset[v + 1]; ++k) {
+          const int e = s.vertex_edges[k], w = s.other_vertex(e, v);
+          if (flow_id[w] < 0 && interior_step(-1, region)(e, v, w) >= 0) add_vertex(w);
+        }
+      }
+      struct Arc {
+        int to, cap, rev;
+      };
+      const int nvx = static_cast<int>(vertex_of.size()), sink = 2 * nvx;
+      std::vector<std::vector<Arc>> arcs(2 * nvx + 1);
+      auto add_arc = [&](int a, int b) {
+        arcs[a].push_back({b, 1, static_cast<int>(arcs[b].size())});
+        arcs[b].push_back({a, 0, static_cast<int>(arcs[a].size()) - 1});
+      };
+      auto is_target = [&](int i) { return i >= 1 && i <= m; };
+      for (int i = 0; i < nvx; ++i) {
+        if (is_target(i)) {
+          add_arc(2 * i, sink);
+          continue;
+        }
+        if (i > 0) add_arc(2 * i, 2 * i + 1);
+        const int v = vertex_of[i];
+        for (int k = s.vertex_edge_offset[v]; k < s.vertex_edge_offset[v + 1]; ++k) {
+          const int e = s.vertex_edges[k], w = s.other_vertex(e, v);
+          const int j = flow_id[w];
+          if (j > 0 && interior_step(is_target(j) ? w : -1, region)(e, v, w) >= 0) add_arc(2 * i + 1, 2 * j);
+        }
+      }
+      for (int v : vertex_of) flow_id[v] = -1;
+      int flow = 0;
+      std::vector<std::pair<int, int>> via(arcs.size());
+      for (; flow < m; ++flow) {
+        std::fill(via.begin(), via.end(), std::make_pair(-1, -1));
+        std::deque<int> queue{1};
+        via[1] = {1, -1};
+        while (!queue.empty() && via[sink].first < 0) {
+          const int a = queue.front();
+          queue.pop_front();
+          for (int k = 0; k < static_cast<int>(arcs[a].size()); ++k)
+            if (arcs[a][k].cap > 0 && via[arcs[a][k].to].first < 0) {
+              via[arcs[a][k].to] = {a, k};
+              queue.push_back(arcs[a][k].to);
+            }
+        }
+        if (via[sink].first < 0) break;
+        for (int b = sink; b != 1;) {
+          const auto [a, k] = via[b];
+          --arcs[a][k].cap;
+          ++arcs[b][arcs[a][k].rev].cap;
+          b = a;
+        }
+      }
+      std::vector<CutPath> paths;
+      if (flow < m) return paths;
+      // Each path follows the saturated arcs from an exit to a neighbour's entry.
+      for (int p = 0; p < m; ++p) {
+        CutPath path;
+        path.vertices.push_back(x);
+        for (int a = 1; a != sink;) {
+          int next = -1;
+          for (Arc& arc : arcs[a])
+            if (arc.to != sink && arc.to % 2 == 0 && arc.to / 2 != a / 2 && arc.cap == 0) {
+              next = arc.to;
+              arc.cap = -1;  // taken
+              break;
+            }
+          const int w = vertex_of[next / 2];
+          path.edges.push_back(edge_between_cut(path.vertices.back(), w));
+          path.vertices.push_back(w);
+          a = is_target(next / 2) ? sink : next + 1;
+        }
+        paths.push_back(std::move(path));
+      }
+      return paths;
+    };
+    // Joins a new node inside the region to every target by disjoint paths;
+    // false (and nothing added) when no candidate node allows that. Shortest
+    // paths found one after another are the straightest, but an early one
+    // can wall a later target in; then the disjoint paths of a flow.
+    auto fan_from_center = [&](const std::vector<int>& targets, int region) {
+      const std::vector<int> candidates = nearest_common_vertices(targets, region);
+      for (int x : candidates) {
+        is_node[x] = 1;
+        std::vector<int> added_ids;
+        for (int tv : targets) {
+          CutPath path = route(x, tv, region);
+          if (path.vertices.empty()) break;
+          added_ids.push_back(add_diagonal(path, -1));
+        }
+        if (added_ids.size() == targets.size()) return true;
+        for (int d : added_ids) rip_up(d);
+        is_node[x] = 0;
+      }
+      for (int x : candidates) {
+        std::vector<CutPath> paths = disjoint_paths(x, targets, region);
+        if (paths.empty()) continue;
+        is_node[x] = 1;
+        for (CutPath& path : paths) add_diagonal(path, -1);
+        return true;
+      }
+      return false;
+    };
     // A 2m-gon with no interior max-min path (one of its corners is walled
     // in on that side) still splits into m quads at a new node inside it,
     // joined to every other corner: the paths to the corners of one parity
@@ -1033,22 +1209,7 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
       for (int parity = 0; parity < 2; ++parity) {
         std::vector<int> targets;
         for (int i = parity; i < n; i += 2) targets.push_back(shape.loop[shape.corner_pos[i]].from);
-        for (int x : nearest_common_vertices(targets, region)) {
-          is_node[x] = 1;
-          std::vector<int> added_ids;
-          bool ok = true;
-          for (int t : targets) {
-            CutPath path = route(x, t, region);
-            if (path.vertices.empty()) {
-              ok = false;
-              break;
-            }
-            added_ids.push_back(add_diagonal(path, -1));
-          }
-          if (ok) return true;
-          for (int d : added_ids) rip_up(d);
-          is_node[x] = 0;
-        }
+        if (fan_from_center(targets, region)) return true;
       }
       return false;
     };
@@ -1065,39 +1226,6 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
     // touch, is one of them. The disks with more than 4 corners are split
     // below.
     {
-      // The border loops of a region, walked with the region on the left:
-      // at each vertex the walk turns through the region's faces to the
-      // next border edge, so a diagonal with the region on both sides is
-      // walked twice, once each way.
-      auto border_loops = [&](const std::vector<int>& faces) {
-        auto is_border = [&](int f, int k) {
-          const int e = s.face_edges[f][k];
-          return s.edge_on_boundary(e) || diag_of_edge[e] >= 0;
-        };
-        std::vector<std::vector<Halfedge>> loops;
-        std::vector<int> started;
-        for (int f0 : faces)
-          for (int k0 = 0; k0 < 3; ++k0) {
-            if (!is_border(f0, k0) || walked_corner[3 * f0 + k0]) continue;
-            std::vector<Halfedge> loop;
-            int f = f0, k = k0;
-            while (!walked_corner[3 * f + k]) {
-              walked_corner[3 * f + k] = 1;
-              started.push_back(3 * f + k);
-              const int w = s.face_vertices[f][(k + 1) % 3];
-              loop.push_back({s.face_vertices[f][k], w, s.face_edges[f][k]});
-              int g = f, j = (k + 1) % 3;
-              for (int turns = 0; !is_border(g, j) && turns < 1000; ++turns) {
-                g = s.other_face(s.face_edges[g][j], g);
-                j = s.face_vertices[g][0] == w ? 0 : s.face_vertices[g][1] == w ? 1 : 2;
-              }
-              f = g, k = j;
-            }
-            loops.push_back(std::move(loop));
-          }
-        for (int c : started) walked_corner[c] = 0;
-        return loops;
-      };
       // An annulus's two rims as the nodes on each (cut vertices), and the
       // ends of the seam it already has: the diagonal that crosses it from
       // rim to rim, or the node where its rims touch. Empty rims when the
@@ -1257,42 +1385,294 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
     // alternating max/min corners. Split it by interior max-min diagonals,
     // one quad at a time, the shortest first, or, when there is none, into m
     // quads at a new node inside.
-    for (int pass = 0; pass < options.max_split_passes; ++pass) {
-      ctx.check_cancelled();
-      const std::vector<std::vector<int>> comps = face_components();
-      int added = 0;
-      for (size_t ci = 0; ci < comps.size(); ++ci) {
-        const RegionShape shape = region_shape(comps[ci]);
-        const int n = static_cast<int>(shape.corner_pos.size());
-        if (!shape.reason.empty() || n < 6 || n % 2 != 0) continue;
-        for (int f : comps[ci]) face_region[f] = static_cast<int>(ci);
-        CutPath best;
-        for (int i = 0; i < (n == 6 ? 3 : n); ++i) {
-          const int a = shape.loop[shape.corner_pos[i]].from;
-          const int b = shape.loop[shape.corner_pos[(i + 3) % n]].from;
-          if (s.mesh_vertex[a] == s.mesh_vertex[b]) continue;
-          auto candidate = route(a, b, static_cast<int>(ci));
-          if (candidate.cost < best.cost) best = std::move(candidate);
-        }
-        if (best.vertices.empty() && n <= 2 * options.max_center_split_valence &&
-            split_at_center(shape, static_cast<int>(ci))) {
-          ++out.center_splits;
-          ++added;
+    auto split_even_regions = [&] {
+      for (int pass = 0; pass < options.max_split_passes; ++pass) {
+        ctx.check_cancelled();
+        const std::vector<std::vector<int>> comps = face_components();
+        int added = 0;
+        for (size_t ci = 0; ci < comps.size(); ++ci) {
+          const RegionShape shape = region_shape(comps[ci]);
+          const int n = static_cast<int>(shape.corner_pos.size());
+          if (!shape.reason.empty() || n < 6 || n % 2 != 0) continue;
+          for (int f : comps[ci]) face_region[f] = static_cast<int>(ci);
+          CutPath best;
+          for (int i = 0; i < (n == 6 ? 3 : n); ++i) {
+            const int a = shape.loop[shape.corner_pos[i]].from;
+            const int b = shape.loop[shape.corner_pos[(i + 3) % n]].from;
+            if (s.mesh_vertex[a] == s.mesh_vertex[b]) continue;
+            auto candidate = route(a, b, static_cast<int>(ci));
+            if (candidate.cost < best.cost) best = std::move(candidate);
+          }
+          if (best.vertices.empty() && n <= 2 * options.max_center_split_valence &&
+              split_at_center(shape, static_cast<int>(ci))) {
+            ++out.center_splits;
+            ++added;
+            for (int f : comps[ci]) face_region[f] = -1;
+            continue;
+          }
+          if (best.vertices.empty())
+            ctx.log().debug("msc: a region of {} faces with {} corners has no interior max-min path",
+                            comps[ci].size(), n);
           for (int f : comps[ci]) face_region[f] = -1;
+          if (best.vertices.empty()) continue;
+          add_split_diagonal(best);
+          ++added;
+        }
+        out.split_diagonals += added;
+        if (added == 0) break;
+      }
+    };
+    split_even_regions();
+    if (out.center_splits > 0) ctx.log().info("msc: {} regions split into quads at a new node", out.center_splits);
+
+    // 6e. Last resort (ALGORITHM.md §6, failure modes), when asked: new
+    // nodes at the middle of chosen sides, so that every region that is a
+    // disk has an even number of nodes and can be cut into quads. The sides
+    // of every disk that is no chart are split (k sides give 2k nodes); each
+    // split side adds a node to the region across it too, and the sides
+    // split besides are, from each region left odd, those on a shortest walk
+    // through neighbouring regions to another odd one (or to an open
+    // boundary, or to a region that is no disk). A quad chart on such a
+    // walk gets two middles and is cut in two by one path between them; a
+    // region with 2m >= 8 nodes is fanned from a new node to every other
+    // one (the side middles), into m quads (a pentagon into 5 around a
+    // valence-5 node); the rest are split one quad at a time as in 6d.
+    if (options.subdivide_layout) {
+      std::vector<uint8_t> is_midpoint(ns, 0);
+      // Edges at cut vertex v strictly between edges a and b, turning from a
+      // through its face f; -1 if the turn meets a cut first.
+      auto edges_between = [&](int v, int a, int b, int f) {
+        int count = 0;
+        for (int e = a, guard = 0; guard < 1000; ++guard) {
+          int next = -1;
+          for (int fe : s.face_edges[f])
+            if (fe != e && (s.edge_vertices[fe][0] == v || s.edge_vertices[fe][1] == v)) next = fe;
+          if (next == b) return count;
+          if (next < 0 || s.edge_on_boundary(next)) return -1;
+          ++count;
+          f = s.other_face(next, f);
+          e = next;
+        }
+        return -1;
+      };
+      // Whether path vertex i has an edge into the region on each side of
+      // the path (a fan path can reach it from both); on a cut, the side it
+      // has. A vertex where the path turns by one face on a side has none.
+      auto open_at = [&](const std::vector<int>& path, int i) {
+        const int v = path[i];
+        const int a = edge_between_cut(path[i - 1], v), b = edge_between_cut(v, path[i + 1]);
+        if (a < 0 || b < 0) return false;
+        for (int f : s.edge_faces[a])
+          if (f >= 0 && edges_between(v, a, b, f) < 1) return false;
+        return true;
+      };
+      // The open path vertex nearest to half its length, counted in the
+      // direction qd_edge_of_segment keys a mesh path by, so both sides of a
+      // feature pick the same one; -1 when there is none (a path of one edge).
+      auto middle_index = [&](const std::vector<int>& path, const auto& open) {
+        const int n = static_cast<int>(path.size());
+        if (n < 3) return -1;
+        const bool flip = std::make_pair(s.mesh_vertex[path[n - 1]], s.mesh_vertex[path[n - 2]]) <
+                          std::make_pair(s.mesh_vertex[path[0]], s.mesh_vertex[path[1]]);
+        auto at = [&](int i) { return flip ? n - 1 - i : i; };
+        std::vector<double> arc(n, 0.0);
+        for (int i = 1; i < n; ++i) arc[i] = arc[i - 1] + (point(path[at(i)]) - point(path[at(i - 1)])).norm();
+        int best = -1;
+        for (int i = 1; i < n - 1; ++i)
+          if (open(at(i)) && (best < 0 || std::abs(2 * arc[i] - arc[n - 1]) < std::abs(2 * arc[best] - arc[n - 1])))
+            best = i;
+        return best < 0 ? -1 : at(best);
+      };
+      const std::vector<std::vector<int>> comps = face_components();
+      std::vector<int> comp_of_face(nf, -1);
+      for (size_t ci = 0; ci < comps.size(); ++ci)
+        for (int f : comps[ci]) comp_of_face[f] = static_cast<int>(ci);
+      // The layout's sides: a diagonal, or the cut segments (one per side
+      // of a feature, one on an open boundary) along one mesh path; the
+      // regions beside it (-1: outside an open boundary).
+      struct LayoutSide {
+        int diagonal = -1;
+        std::vector<int> segments;
+        std::array<int, 2> region{-1, -1};
+        int middle = -1;  // index into the path; -1: no middle
+        bool split = false;
+      };
+      std::vector<LayoutSide> sides;
+      for (size_t d = 0; d < diagonals.size(); ++d) {
+        if (diagonals[d].vertices.empty()) continue;
+        LayoutSide side;
+        side.diagonal = static_cast<int>(d);
+        const int e = diagonals[d].edges[0];
+        side.region = {comp_of_face[s.edge_faces[e][0]], comp_of_face[s.edge_faces[e][1]]};
+        side.middle = middle_index(diagonals[d].vertices, [&](int i) { return open_at(diagonals[d].vertices, i); });
+        sides.push_back(std::move(side));
+      }
+      {
+        std::map<std::pair<int, int>, size_t> side_of_key;
+        for (size_t sg = 0; sg < segments.size(); ++sg) {
+          std::vector<int> p(segments[sg].vertices.size());
+          for (size_t k = 0; k < p.size(); ++k) p[k] = s.mesh_vertex[segments[sg].vertices[k]];
+          std::vector<int> r(p.rbegin(), p.rend());
+          if (std::make_pair(r[0], r[1]) < std::make_pair(p[0], p[1])) p.swap(r);
+          auto [it, fresh] = side_of_key.emplace(std::make_pair(p[0], p[1]), sides.size());
+          if (fresh) sides.emplace_back();
+          LayoutSide& side = sides[it->second];
+          side.region[side.segments.size() < 2 ? side.segments.size() : 1] =
+              comp_of_face[s.edge_faces[segments[sg].edges[0]][0]];
+          side.segments.push_back(static_cast<int>(sg));
+        }
+      }
+      for (LayoutSide& side : sides) {
+        if (side.segments.empty()) continue;
+        const std::vector<int>& path = segments[side.segments[0]].vertices;
+        side.middle = middle_index(path, [&](int i) {
+          for (int sg : side.segments) {
+            const std::vector<int>& copy = segments[sg].vertices;
+            const int j = s.mesh_vertex[copy[i]] == s.mesh_vertex[path[i]] ? i : static_cast<int>(copy.size()) - 1 - i;
+            if (s.mesh_vertex[copy[j]] != s.mesh_vertex[path[i]] || !open_at(copy, j)) return false;
+          }
+          return true;
+        });
+      }
+      const int nr = static_cast<int>(comps.size());
+      std::vector<int> corners(nr, 0);  // of a disk; -1 for a region that is none
+      std::vector<uint8_t> invalid(nr, 0);  // a disk that is no chart: its sides are all split
+      for (int r = 0; r < nr; ++r) {
+        const RegionShape shape = region_shape(comps[r], true);
+        corners[r] = shape.reason.empty() ? static_cast<int>(shape.corner_pos.size()) : -1;
+        if (corners[r] < 0) continue;
+        std::set<int> distinct;
+        for (int p : shape.corner_pos) distinct.insert(s.mesh_vertex[shape.loop[p].from]);
+        invalid[r] = corners[r] != 4 || distinct.size() != 4;
+      }
+      // Sides the search may not toggle: without a middle, or forced.
+      std::vector<uint8_t> fixed(sides.size(), 0);
+      for (size_t i = 0; i < sides.size(); ++i) {
+        LayoutSide& side = sides[i];
+        fixed[i] = side.middle < 0;
+        for (int r : side.region)
+          if (r >= 0 && invalid[r] && side.middle >= 0) side.split = true, fixed[i] = 1;
+      }
+      std::vector<uint8_t> odd(nr, 0);
+      std::vector<std::vector<int>> sides_of_region(nr);
+      for (int r = 0; r < nr; ++r) odd[r] = corners[r] > 0 && corners[r] % 2 == 1;
+      for (size_t i = 0; i < sides.size(); ++i)
+        for (int r : sides[i].region) {
+          if (r < 0) continue;
+          if (sides[i].split) odd[r] ^= 1;
+          if (!fixed[i]) sides_of_region[r].push_back(static_cast<int>(i));
+        }
+      for (int r = 0; r < nr; ++r) odd[r] &= corners[r] > 0;
+      int walked = 0, unpaired = 0;
+      std::vector<int> via(nr, -2);  // per region: the side the search reached it by
+      for (int r0 = 0; r0 < nr; ++r0) {
+        if (!odd[r0]) continue;
+        std::fill(via.begin(), via.end(), -2);
+        via[r0] = -1;
+        std::deque<int> queue{r0};
+        int end = -1;                          // the region the walk ends in, or
+        int exit_side = -1, exit_region = -1;  // the side it leaves to the outside by
+        while (!queue.empty() && end < 0 && exit_side < 0) {
+          const int r = queue.front();
+          queue.pop_front();
+          for (int i : sides_of_region[r]) {
+            const LayoutSide& side = sides[i];
+            const int other = side.region[0] == r ? side.region[1] : side.region[0];
+            if (other < 0) {
+              exit_side = i, exit_region = r;
+              break;
+            }
+            if (via[other] != -2) continue;
+            via[other] = i;
+            if (odd[other] || corners[other] < 0) {
+              end = other;
+              break;
+            }
+            queue.push_back(other);
+          }
+        }
+        if (end < 0 && exit_side < 0) {
+          ++unpaired;
           continue;
         }
-        if (best.vertices.empty())
-          ctx.log().debug("msc: a region of {} faces with {} corners has no interior max-min path",
-                          comps[ci].size(), n);
-        for (int f : comps[ci]) face_region[f] = -1;
-        if (best.vertices.empty()) continue;
-        add_split_diagonal(best);
-        ++added;
+        auto toggle = [&](int i) {
+          sides[i].split = !sides[i].split;
+          ++walked;
+        };
+        if (exit_side >= 0) toggle(exit_side);
+        for (int r = end >= 0 ? end : exit_region; via[r] >= 0;) {
+          const LayoutSide& side = sides[via[r]];
+          toggle(via[r]);
+          r = side.region[0] == r ? side.region[1] : side.region[0];
+        }
+        odd[r0] = 0;
+        if (end >= 0) odd[end] = 0;
       }
-      out.split_diagonals += added;
-      if (added == 0) break;
+      // Split the others at their middle.
+      int split_sides = 0, short_sides = 0;
+      std::vector<uint8_t> middle_of_cut(nv, 0);
+      std::vector<std::pair<int, int>> split_diagonals;  // (diagonal, middle)
+      for (const LayoutSide& side : sides) {
+        if (side.middle < 0) ++short_sides;
+        if (!side.split) continue;
+        ++split_sides;
+        if (side.diagonal >= 0) split_diagonals.push_back({side.diagonal, side.middle});
+        else middle_of_cut[s.mesh_vertex[segments[side.segments[0]].vertices[side.middle]]] = 1;
+      }
+      for (int v = 0; v < ns; ++v)
+        if (s.on_boundary[v] && middle_of_cut[s.mesh_vertex[v]]) is_node[v] = 1, is_midpoint[v] = 1;
+      trace_segments();
+      for (const auto& [d, k] : split_diagonals) {
+        const CutPath whole = diagonals[d];
+        rip_up(d);
+        CutPath first, second;
+        first.vertices.assign(whole.vertices.begin(), whole.vertices.begin() + k + 1);
+        second.vertices.assign(whole.vertices.begin() + k, whole.vertices.end());
+        // A path's edges need not run in the order of its vertices (split
+        // diagonals are reversed to run min -> max): sort them by position.
+        std::map<int, int> position;
+        for (size_t i = 0; i < whole.vertices.size(); ++i) position[whole.vertices[i]] = static_cast<int>(i);
+        for (int e : whole.edges) {
+          const int at = std::min(position[s.edge_vertices[e][0]], position[s.edge_vertices[e][1]]);
+          (at < k ? first : second).edges.push_back(e);
+        }
+        add_diagonal(first, -1);
+        add_diagonal(second, -1);
+        is_node[whole.vertices[k]] = 1, is_midpoint[whole.vertices[k]] = 1;
+      }
+      // Fan every region with 2m >= 8 nodes into m quads; the rest (6
+      // nodes, or no fan) are split one quad at a time as in 6d.
+      int fanned = 0;
+      for (size_t ci = 0; ci < comps.size(); ++ci) {
+        ctx.check_cancelled();
+        const RegionShape shape = region_shape(comps[ci], true);
+        const int n = static_cast<int>(shape.corner_pos.size());
+        if (!shape.reason.empty() || n < 8 || n % 2 != 0) continue;
+        const int region = static_cast<int>(ci);
+        auto node_at = [&](int i) { return shape.loop[shape.corner_pos[i % n]].from; };
+        for (int f : comps[ci]) face_region[f] = region;
+        int middles_at_even = 0;
+        for (int i = 0; i < n; i += 2) middles_at_even += is_midpoint[node_at(i)];
+        bool done = false;
+        for (int attempt = 0; attempt < 2 && !done; ++attempt) {
+          const int parity = (2 * middles_at_even >= n / 2) == (attempt == 0) ? 0 : 1;
+          std::vector<int> targets;
+          for (int i = parity; i < n; i += 2) targets.push_back(node_at(i));
+          done = fan_from_center(targets, region);
+        }
+        fanned += done;
+        for (int f : comps[ci]) face_region[f] = -1;
+      }
+      const int split_before = out.split_diagonals + out.center_splits;
+      split_even_regions();
+      const int split = out.split_diagonals + out.center_splits - split_before;
+      out.split_sides = split_sides;
+      out.fanned_regions = fanned;
+      ctx.log().info("msc: layout subdivided: {} of {} sides split at their middle ({} toggled for parity, {} "
+                     "without a middle, {} odd regions unpaired), {} regions fanned from a new node, {} more "
+                     "diagonals",
+                     split_sides, sides.size(), walked, short_sides, unpaired, fanned, split);
     }
-    if (out.center_splits > 0) ctx.log().info("msc: {} regions split into quads at a new node", out.center_splits);
   }
 
   const std::vector<std::vector<int>> components = face_components();

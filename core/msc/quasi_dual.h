@@ -70,6 +70,11 @@ struct MscOptions {
   // A region that is an annulus (a tube thinner than the charts round a
   // hole or a handle) is cut into two disks by two seams from rim to rim.
   bool cut_annuli = true;
+  // The last resort when charts stay invalid (the pipeline asks for it after
+  // its repair rounds): the sides of every disk that is no chart, and a few
+  // more for parity, split at their middle, and the regions with more than
+  // 4 nodes then cut into quads (a k-gon fanned into k around a new node).
+  bool subdivide_layout = false;
 };
 
 enum class CriticalKind { Minimum, Saddle, Maximum };
@@ -163,6 +168,8 @@ struct QuasiDualComplex {
   int annuli_cut = 0;             // annuli cut into two disks by two max-min seams
   int trimmed_free_ends = 0;      // feature lines cut back to a node of the wave
   int trimmed_edges = 0;          // feature edges left uncut by that
+  int split_sides = 0;            // subdivide_layout: sides split at their middle
+  int fanned_regions = 0;         // subdivide_layout: regions fanned from a new node
   std::vector<Separatrix> separatrices;
 };
 

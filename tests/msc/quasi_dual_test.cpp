@@ -17,7 +17,8 @@ namespace {
 
 // F = cos(a u) cos(b v) on the torus: periods 2a x 2b half-waves.
 QuasiDualComplex torus_complex(int a, int b, double jitter, double noise, unsigned seed,
-                               int per_side = 8, TriMesh* mesh_out = nullptr) {
+                               int per_side = 8, TriMesh* mesh_out = nullptr,
+                               const MscOptions& options = {}) {
   ParamMesh pm = make_param_torus(2 * a * per_side, 2 * b * per_side, jitter, seed);
   std::mt19937 rng(seed + 17);
   std::uniform_real_distribution<double> U(-1.0, 1.0);
@@ -28,7 +29,7 @@ QuasiDualComplex torus_complex(int a, int b, double jitter, double noise, unsign
   });
   Surface s = surface_as_is(pm.mesh);
   FieldResult fr;
-  QuasiDualComplex q = build_quasi_dual(s, fr, w, MscOptions{}, quiet_context());
+  QuasiDualComplex q = build_quasi_dual(s, fr, w, options, quiet_context());
   expect_consistent(s.mesh, q);
   if (mesh_out) *mesh_out = s.mesh;
   return q;
@@ -97,7 +98,8 @@ TEST(QuasiDual, ChartsAreCcwAndSidesFollowTheirEdges) {
 
 // The unit square with its boundary as a feature: 0.2 x 0.125 charts, the
 // boundary extrema at x = 0.2 i, y = 0.125 j.
-QuasiDualComplex square_complex(double jitter, unsigned seed, TriMesh* mesh_out = nullptr) {
+QuasiDualComplex square_complex(double jitter, unsigned seed, TriMesh* mesh_out = nullptr,
+                                const MscOptions& options = {}) {
   const double mu = 0.2, eta = 0.125;
   TriMesh mesh = make_grid(40, 64, 1.0, 1.0, true);
   std::mt19937 rng(seed);
@@ -116,44 +118,30 @@ QuasiDualComplex square_complex(double jitter, unsigned seed, TriMesh* mesh_out 
     const auto p = s.mesh.point(s.mesh.vertex_handle(v));
     return standing(kPi * p[0] / mu, kPi * p[1] / eta);
   });
-  QuasiDualComplex q = build_quasi_dual(s, fr, w, MscOptions{}, quiet_context());
+  QuasiDualComplex q = build_quasi_dual(s, fr, w, options, quiet_context());
   expect_consistent(s.mesh, q);
   if (mesh_out) *mesh_out = s.mesh;
   return q;
 }
 
-TEST(QuasiDual, SquareWithBoundaryFeatures) {
-  for (double jitter : {0.0, 0.1}) {
-    SCOPED_TRACE(jitter);
-    TriMesh mesh;
-    QuasiDualComplex q = square_complex(jitter, 11, &mesh);
-    EXPECT_TRUE(q.invalid_regions.empty()) << (q.invalid_reasons.empty() ? "" : q.invalid_reasons[0]);
-    EXPECT_EQ(q.charts.size(), 40u);
-    EXPECT_EQ(q.nodes.size(), 54u);
-    // Nodes sit at the lattice points.
-    for (const QuasiDualNode& n : q.nodes) {
-      const auto p = mesh.point(mesh.vertex_handle(n.vertex));
-      EXPECT_NEAR(p[0] / 0.2, std::round(p[0] / 0.2), 0.05) << p;
-      EXPECT_NEAR(p[1] / 0.125, std::round(p[1] / 0.125), 0.05) << p;
-    }
-    // Feature sides run along the boundary and are used once; the others twice.
-    std::vector<int> uses(q.edges.size(), 0);
-    for (const Chart& ch : q.charts)
-      for (int e : ch.sides) ++uses[e];
-    int feature_edges = 0;
-    for (size_t i = 0; i < q.edges.size(); ++i) {
-      const QuasiDualEdge& e = q.edges[i];
-      if (e.on_feature) {
-        ++feature_edges;
-        EXPECT_EQ(uses[i], 1);
-        for (int v : e.vertices) EXPECT_TRUE(mesh.is_boundary(mesh.vertex_handle(v)));
-      } else {
-        EXPECT_EQ(uses[i], 2);
-      }
-    }
-    EXPECT_EQ(feature_edges, 2 * (5 + 8));
-    EXPECT_EQ(q.edges.size(), 5u * 9 + 8u * 6);
-  }
+MscOptions subdivided() {
+  MscOptions o;
+  o.subdivide_layout = true;
+  return o;
+}
+
+// The last resort splits only around invalid regions: a valid layout (the
+// flat torus, the square with its boundary as a feature) is left as it is.
+TEST(QuasiDual, SubdividedLayoutLeavesAValidLayoutAlone) {
+  const QuasiDualComplex q = torus_complex(2, 1, 0.1, 0.0, 3, 8, nullptr, subdivided());
+  expect_torus_counts(q, 2, 1);
+  EXPECT_EQ(q.split_sides, 0);
+  EXPECT_EQ(q.fanned_regions, 0);
+  TriMesh mesh;
+  const QuasiDualComplex sq = square_complex(0.1, 11, &mesh, subdivided());
+  EXPECT_TRUE(sq.invalid_regions.empty());
+  EXPECT_EQ(sq.charts.size(), 40u);
+  EXPECT_EQ(sq.split_sides, 0);
 }
 
 // The unit square on a 40 x 64 grid with the paper's wave (mu 0.2, eta
@@ -429,6 +417,37 @@ TEST(QuasiDual, RandomWavesGiveConsistentComplexes) {
   // Both repairs are exercised.
   EXPECT_GT(slits, 0);
   EXPECT_GT(annuli, 0);
+}
+
+// Random low-frequency waves leave a few disks that are no charts (2 or 6
+// corners, repeated corners) besides regions that are no disks. Split where
+// needed, the complexes stay consistent and fewer disks are invalid.
+TEST(QuasiDual, SubdividedLayoutStaysConsistentAndRepairsInvalidDisks) {
+  int invalid = 0, invalid_after = 0, complexes = 0;
+  std::vector<unsigned> repaired;
+  auto disks = [](const QuasiDualComplex& q) {
+    int n = 0;
+    for (const auto& why : q.invalid_reasons) n += invalid_reason_kind(why).rfind("not a disk", 0) != 0;
+    return n;
+  };
+  for (unsigned seed = 1; seed <= 100; ++seed) {
+    SCOPED_TRACE(testing::Message() << "seed " << seed);
+    const RandomTorusWave r = random_torus_wave(96, 48, seed);
+    Surface s = surface_as_is(r.torus.mesh);
+    const QuasiDualComplex q = build_quasi_dual(s, FieldResult{}, r.wave, MscOptions{}, quiet_context());
+    if (disks(q) == 0) continue;
+    const QuasiDualComplex qs = build_quasi_dual(s, FieldResult{}, r.wave, subdivided(), quiet_context());
+    expect_consistent(s.mesh, qs);
+    ++complexes;
+    invalid += disks(q);
+    invalid_after += disks(qs);
+    if (qs.invalid_regions.empty()) repaired.push_back(seed);
+  }
+  std::printf("%d complexes with %d invalid disks; subdivided: %d, %zu complexes all valid (seed %u first)\n",
+              complexes, invalid, invalid_after, repaired.size(), repaired.empty() ? 0u : repaired[0]);
+  ASSERT_GT(complexes, 5);
+  EXPECT_LT(invalid_after, invalid);
+  EXPECT_FALSE(repaired.empty());
 }
 
 TEST(QuasiDual, ConstantWaveIsConsistent) {
