@@ -228,6 +228,55 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
   uint64_t first_round_vertices = 0;
   std::string repair_failure;  // why the charts failed, while a repair round runs
   Surface failed_round_surface;  // the surface art's fields, wave and complex belong to, meanwhile
+  // How many regions give no valid chart, where the first one is and what
+  // is wrong with it, in the user's terms.
+  auto invalid_charts_message = [&](const std::string& after) {
+    const auto& faces = art.complex.invalid_regions.front();
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (int f : faces) {
+      for (auto v : surface.mesh.fv_range(TriMesh::FaceHandle(f))) c += to_eigen(surface.mesh.point(v));
+    }
+    c /= std::max<size_t>(1, 3 * faces.size());
+    c = surface.to_unit.to_input(c);
+    const std::string kind = invalid_reason_kind(art.complex.invalid_reasons.front());
+    const std::string cause = invalid_region_cause(kind);
+    std::ostringstream msg;
+    msg << art.complex.invalid_regions.size() << " region(s) still give no valid quad chart after " << after
+        << "; the first is near (" << c.x() << ", " << c.y() << ", " << c.z() << ") in input units ("
+        << faces.size() << " faces, " << kind << "): " << cause << "; try a smaller size";
+    return msg.str();
+  };
+  // The last resort once the repair rounds are spent: the same wave's
+  // complex with its layout subdivided where it is invalid (side middles as
+  // new nodes, the regions cut into quads; MscOptions::subdivide_layout). On
+  // failure repair_failure describes what is left.
+  bool subdivided_layout = false;
+  auto subdivided_layout_is_valid = [&](int rounds_done, const std::string& why_rounds_stopped) {
+    StageTimer t(ctx, report, "msc");
+    ctx.log().info("subdividing the layout: {} invalid region(s) left", art.complex.invalid_regions.size());
+    MscOptions msc = popt.msc;
+    msc.subdivide_layout = true;
+    art.complex = build_quasi_dual(surface, art.fields, art.wave, msc, ctx);
+    // Regions too thin between their sides for the paths that cut them:
+    // split their faces, as the msc stage does, and build again.
+    for (int r = 0; r < popt.msc_refinement_rounds && !art.complex.invalid_regions.empty(); ++r) {
+      std::vector<int> faces;
+      for (const auto& region : art.complex.invalid_regions) faces.insert(faces.end(), region.begin(), region.end());
+      refine_faces(surface, art.fields, art.wave, faces, ctx);
+      art.complex = build_quasi_dual(surface, art.fields, art.wave, msc, ctx);
+    }
+    t.figure("charts", art.complex.charts.size());
+    t.figure("split_sides", art.complex.split_sides);
+    t.figure("fanned_regions", art.complex.fanned_regions);
+    t.figure("invalid_regions", art.complex.invalid_regions.size());
+    t.done();
+    subdivided_layout = art.complex.invalid_regions.empty();
+    if (!subdivided_layout)
+      repair_failure = invalid_charts_message(std::to_string(rounds_done) +
+                                              " repair round(s) and subdividing the layout") +
+                       why_rounds_stopped;
+    return subdivided_layout;
+  };
   for (int round = 0;; ++round) {
     {
       StageTimer t(ctx, report, "fields");
@@ -242,12 +291,13 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
         art.fields = compute_fields(surface, working, fopt, ctx);
       } catch (const LimitExceeded&) {
         if (repair_failure.empty()) throw;
-        // The artifacts (for --dump) are the failed round's: give them back its surface.
+        // The fields, wave and complex are the failed round's: give them back its surface.
         surface = std::move(failed_round_surface);
         std::ostringstream msg;
-        msg << repair_failure << "; repairing them would refine the surface past " << fopt.max_refined_vertices
-            << " vertices (" << repair_growth << " times the first round's, the chart repair growth limit)";
-        throw NumericalFailure(msg.str());
+        msg << "; repairing them would refine the surface past " << fopt.max_refined_vertices << " vertices ("
+            << repair_growth << " times the first round's, the chart repair growth limit)";
+        if (subdivided_layout_is_valid(round - 1, msg.str())) break;
+        throw NumericalFailure(repair_failure);
       }
       failed_round_surface = Surface{};  // the artifacts belong to this round's surface now
       if (round == 0) first_round_vertices = surface.mesh.n_vertices();
@@ -323,24 +373,11 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
       round = -1;
       continue;
     }
-    {
-      const auto& faces = art.complex.invalid_regions.front();
-      Eigen::Vector3d c = Eigen::Vector3d::Zero();
-      for (int f : faces) {
-        for (auto v : surface.mesh.fv_range(TriMesh::FaceHandle(f))) c += to_eigen(surface.mesh.point(v));
-      }
-      c /= std::max<size_t>(1, 3 * faces.size());
-      c = surface.to_unit.to_input(c);
-      const std::string kind = invalid_reason_kind(art.complex.invalid_reasons.front());
-      const std::string cause = invalid_region_cause(kind);
-      std::ostringstream msg;
-      msg << art.complex.invalid_regions.size() << " region(s) still give no valid quad chart after "
-          << round << " repair round(s); the first is near (" << c.x() << ", " << c.y() << ", " << c.z()
-          << ") in input units (" << faces.size() << " faces, " << kind << "): " << cause
-          << "; try a smaller size";
-      repair_failure = msg.str();
+    repair_failure = invalid_charts_message(std::to_string(round) + " repair round(s)");
+    if (round >= repair_rounds) {
+      if (subdivided_layout_is_valid(round, "")) break;
+      throw NumericalFailure(repair_failure);
     }
-    if (round >= repair_rounds) throw NumericalFailure(repair_failure);
     // Shrink the size where the charts failed: a size constraint on the input
     // faces of each region, at popt.repair_shrink times the size there now.
     // The fields start again from the prepared surface, so the curvature is
@@ -386,8 +423,10 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
   qopt.subdivision = s;
   {
     StageTimer t(ctx, report, "quads");
-    if (auto_counts) {
-      const SideCounts counts = count_target
+    // A subdivided layout has charts smaller than the wave's: with s given,
+    // the quads along their sides follow their length, so the quads keep their size.
+    if (auto_counts || subdivided_layout) {
+      const SideCounts counts = count_target && auto_counts
                                     ? fit_side_counts(surface.mesh, art.param, constraints.targets().quads())
                                     : side_counts(surface.mesh, art.param, s);
       qopt.edge_counts = counts.edge_count;
@@ -396,6 +435,7 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
     t.figure("quads", art.quads.mesh.n_faces());
     t.figure("vertices", art.quads.mesh.n_vertices());
     t.figure("subdivision", s);
+    t.figure("subdivided_layout", subdivided_layout ? 1 : 0);
     t.figure("smoothing_moves", art.quads.smoothing.moves);
     t.figure("smoothing_refused", art.quads.smoothing.refused);
     t.figure("untangle_moves", art.quads.smoothing.untangle_moves);
