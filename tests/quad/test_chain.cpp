@@ -8,7 +8,9 @@
 #include "core/mesh/primitives.h"
 #include "core/msc/quasi_dual.h"
 #include "core/quad/extract.h"
+#include "core/quad/scaled_jacobian.h"
 #include "core/wave/wave.h"
+#include "msc/msc_test_util.h"
 #include "param/hand_complex.h"
 
 namespace wq {
@@ -185,6 +187,46 @@ TEST(Chain, FlatSquareS2Gives160NearlyExactQuads) {
   }
   std::printf("mesh %zu vertices, side path deviation %.3g, relaxed %d\n", m.n_vertices(), worst,
               r.param.relaxation_rounds);
+}
+
+// The last resort's layout goes on through param and quads: a random wave
+// on the torus whose complex has a disk that is no chart (seed 87 of the
+// msc tests) comes out, subdivided, as a closed quad mesh (extract_quads
+// throws unless it is manifold, oriented and of the torus's Euler
+// characteristic).
+TEST(Chain, SubdividedLayoutGivesAClosedQuadMesh) {
+  const test::RandomTorusWave r = test::random_torus_wave(96, 48, 87);
+  Surface surface = surface_as_is(r.torus.mesh);
+  FieldResult fields;
+  testing::set_frames(
+      surface.mesh, fields,
+      [](const Eigen::Vector3d& p, const Eigen::Vector3d&) { return Eigen::Vector3d(-p.y(), p.x(), 0).normalized(); },
+      1.0, 1.0);
+  StageContext ctx;
+  const QuasiDualComplex plain = build_quasi_dual(surface, fields, r.wave, MscOptions{}, ctx);
+  ASSERT_FALSE(plain.invalid_regions.empty());
+  MscOptions options;
+  options.subdivide_layout = true;
+  const QuasiDualComplex q = build_quasi_dual(surface, fields, r.wave, options, ctx);
+  ASSERT_TRUE(q.invalid_regions.empty()) << q.invalid_reasons[0];
+  EXPECT_GT(q.split_sides, 0);
+  const ChartParameterization param = parameterize_charts(surface, fields, q, ParamOptions{}, ctx);
+  QuadOptions qo;
+  qo.subdivision = 2;
+  const QuadResult quads = extract_quads(surface, fields, param, qo, ctx);
+  EXPECT_EQ(quads.mesh.n_faces(), 4 * param.domains.size());
+  double worst = 1;
+  for (auto f : quads.mesh.faces()) {
+    ASSERT_EQ(quads.mesh.valence(f), 4u);
+    std::array<Eigen::Vector3d, 4> corner;
+    int k = 0;
+    for (auto v : quads.mesh.fv_range(f)) corner[k++] = to_eigen(quads.mesh.point(v));
+    worst = std::min(worst, scaled_jacobian(corner));
+  }
+  EXPECT_GT(worst, 0);
+  std::printf("%zu charts (%zu before, %zu invalid), %d sides split, %zu quads, worst scaled Jacobian %.3f\n",
+              q.charts.size(), plain.charts.size(), plain.invalid_regions.size(), q.split_sides,
+              quads.mesh.n_faces(), worst);
 }
 
 }  // namespace
