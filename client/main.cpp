@@ -1,19 +1,12 @@
 // wavequad: one binary, one subcommand per task (see `wavequad --help`).
-#include <malloc.h>
-
 #include <iostream>
 
 #include "client/cli.h"
+#include "core/common/heap.h"
 
 int main(int argc, char** argv) {
   using namespace wq::cli;
-  // The solvers allocate and free blocks of tens of MB per factorization and
-  // per round; glibc's default returns them to the system and faults them in
-  // again. One command is one process, so the heap may keep what it freed:
-  // fandisk at 2000 quads, 433K -> 198K page faults, fields 10.0 -> 8.0 s,
-  // param 4.4 -> 2.3 s, the same mesh, 33 MB more peak RSS.
-  mallopt(M_MMAP_THRESHOLD, 32 << 20);
-  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  wq::keep_freed_heap_memory();  // one command is one process
   auto usage = [] {
     std::cout << "usage: wavequad COMMAND [options]   (wavequad COMMAND --help for its options)\n\ncommands:\n";
     for (auto& [name, c] : commands()) std::cout << "  " << name << "\n      " << c.summary << "\n";

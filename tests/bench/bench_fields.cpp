@@ -7,6 +7,7 @@
 #include <string>
 
 #include "core/common/errors.h"
+#include "core/common/heap.h"
 #include "core/field/fields.h"
 #include "core/mesh/io.h"
 #include "core/mesh/validate.h"
@@ -62,4 +63,12 @@ BENCHMARK(BM_FieldsIgea5000q)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 }  // namespace
 
-BENCHMARK_MAIN();
+// The fields stage timed as the CLI runs it, with its heap settings.
+int main(int argc, char** argv) {
+  wq::keep_freed_heap_memory();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
