@@ -228,6 +228,22 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
   uint64_t first_round_vertices = 0;
   std::string repair_failure;  // why the charts failed, while a repair round runs
   Surface failed_round_surface;  // the surface art's fields, wave and complex belong to, meanwhile
+  // The complex of the current wave; regions that give no valid chart have
+  // their faces split and the complex is built again, at most
+  // msc_refinement_rounds times (ALGORITHM.md §6.5). Returns the edges split.
+  auto build_complex = [&](const MscOptions& msc) {
+    art.complex = build_quasi_dual(surface, art.fields, art.wave, msc, ctx);
+    int refined_edges = 0;
+    for (int r = 0; r < popt.msc_refinement_rounds && !art.complex.invalid_regions.empty(); ++r) {
+      std::vector<int> faces;
+      for (const auto& region : art.complex.invalid_regions) faces.insert(faces.end(), region.begin(), region.end());
+      ctx.log().info("msc refinement round {}: {} invalid region(s), {} faces", r + 1,
+                     art.complex.invalid_regions.size(), faces.size());
+      refined_edges += refine_faces(surface, art.fields, art.wave, faces, ctx);
+      art.complex = build_quasi_dual(surface, art.fields, art.wave, msc, ctx);
+    }
+    return refined_edges;
+  };
   // How many regions give no valid chart, where the first one is and what
   // is wrong with it, in the user's terms.
   auto invalid_charts_message = [&](const std::string& after) {
@@ -256,15 +272,7 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
     ctx.log().info("subdividing the layout: {} invalid region(s) left", art.complex.invalid_regions.size());
     MscOptions msc = popt.msc;
     msc.subdivide_layout = true;
-    art.complex = build_quasi_dual(surface, art.fields, art.wave, msc, ctx);
-    // Regions too thin between their sides for the paths that cut them:
-    // split their faces, as the msc stage does, and build again.
-    for (int r = 0; r < popt.msc_refinement_rounds && !art.complex.invalid_regions.empty(); ++r) {
-      std::vector<int> faces;
-      for (const auto& region : art.complex.invalid_regions) faces.insert(faces.end(), region.begin(), region.end());
-      refine_faces(surface, art.fields, art.wave, faces, ctx);
-      art.complex = build_quasi_dual(surface, art.fields, art.wave, msc, ctx);
-    }
+    build_complex(msc);
     t.figure("charts", art.complex.charts.size());
     t.figure("split_sides", art.complex.split_sides);
     t.figure("fanned_regions", art.complex.fanned_regions);
@@ -325,16 +333,7 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
     {
       StageTimer t(ctx, report, "msc");
       const NodeStarResult stars = split_node_stars(surface, art.fields, art.wave, popt.node_stars, ctx);
-      art.complex = build_quasi_dual(surface, art.fields, art.wave, popt.msc, ctx);
-      int refined_edges = 0;
-      for (int r = 0; r < popt.msc_refinement_rounds && !art.complex.invalid_regions.empty(); ++r) {
-        std::vector<int> faces;
-        for (const auto& region : art.complex.invalid_regions) faces.insert(faces.end(), region.begin(), region.end());
-        ctx.log().info("msc refinement round {}: {} invalid region(s), {} faces", r + 1,
-                       art.complex.invalid_regions.size(), faces.size());
-        refined_edges += refine_faces(surface, art.fields, art.wave, faces, ctx);
-        art.complex = build_quasi_dual(surface, art.fields, art.wave, popt.msc, ctx);
-      }
+      const int refined_edges = build_complex(popt.msc);
       t.figure("split_node_edges", stars.split_edges);
       t.figure("refined_edges", refined_edges);
       int minima = 0, maxima = 0, saddles = 0;

@@ -1625,17 +1625,17 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
       for (const auto& [d, k] : split_diagonals) {
         const CutPath whole = diagonals[d];
         rip_up(d);
-        CutPath first, second;
-        first.vertices.assign(whole.vertices.begin(), whole.vertices.begin() + k + 1);
-        second.vertices.assign(whole.vertices.begin() + k, whole.vertices.end());
-        // A path's edges need not run in the order of its vertices (split
-        // diagonals are reversed to run min -> max): sort them by position.
-        std::map<int, int> position;
-        for (size_t i = 0; i < whole.vertices.size(); ++i) position[whole.vertices[i]] = static_cast<int>(i);
-        for (int e : whole.edges) {
-          const int at = std::min(position[s.edge_vertices[e][0]], position[s.edge_vertices[e][1]]);
-          (at < k ? first : second).edges.push_back(e);
-        }
+        // The halves' edges from their vertices: a path's edges need not run
+        // in the order of its vertices (split diagonals are reversed to run
+        // min -> max).
+        auto half = [&](size_t from, size_t to) {
+          CutPath h;
+          h.vertices.assign(whole.vertices.begin() + from, whole.vertices.begin() + to + 1);
+          for (size_t i = 1; i < h.vertices.size(); ++i)
+            h.edges.push_back(edge_between_cut(h.vertices[i - 1], h.vertices[i]));
+          return h;
+        };
+        CutPath first = half(0, static_cast<size_t>(k)), second = half(static_cast<size_t>(k), whole.vertices.size() - 1);
         add_diagonal(first, -1);
         add_diagonal(second, -1);
         is_node[whole.vertices[k]] = 1, is_midpoint[whole.vertices[k]] = 1;

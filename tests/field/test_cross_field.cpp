@@ -227,7 +227,9 @@ TEST(CurvatureSmoothing, KeepsConstantTensorsAndStopsAtFeatureEdges) {
       EXPECT_LT((walled[v.idx()] - left).norm(), 1e-9);
       EXPECT_GT((open[v.idx()] - left).norm(), 1e-3);
     }
-    if (x > 0.7) EXPECT_LT((walled[v.idx()] - right).norm(), 1e-9);
+    if (x > 0.7) {
+      EXPECT_LT((walled[v.idx()] - right).norm(), 1e-9);
+    }
   }
   EXPECT_EQ(smooth_tensors(m, t, 0.0), t);
 }
@@ -276,7 +278,9 @@ TEST(CurvatureCoherence, IsOneForAgreeingDirections) {
   const auto flat = curvature_coherence(grid, grid_ts, k, 0.05);
   for (auto v : grid.vertices()) {
     const auto p = grid.point(v);
-    if (std::min({p[0], p[1], 1 - p[0], 1 - p[1]}) > 0.3) EXPECT_NEAR(flat[v.idx()], 1.0, 1e-2);
+    if (std::min({p[0], p[1], 1 - p[0], 1 - p[1]}) > 0.3) {
+      EXPECT_NEAR(flat[v.idx()], 1.0, 1e-2);
+    }
   }
 
   const double height = 4;
@@ -322,23 +326,25 @@ TEST(CurvatureCoherence, IsLowForCurvatureNoiseAndRemovesItsSingularities) {
   EXPECT_LE(r.cross.singularities.size(), 20u);
 }
 
-TEST(CurvatureCoherence, ANegativeExponentOrLengthIsRefused) {
+// The fields of a small sphere refuse the options `set` gives.
+void expect_refused(void (*set)(FieldOptions&)) {
   Surface s = make_surface(make_sphere(8));
   FieldOptions opt;
   opt.target_mu = opt.target_eta = 0.3;
-  opt.curvature_coherence = -1;
-  EXPECT_THROW(fields_of(s, opt), InvalidInput);
-  opt.curvature_coherence = 1;
-  opt.curvature_coherence_length = -1;
+  set(opt);
   EXPECT_THROW(fields_of(s, opt), InvalidInput);
 }
 
+TEST(CurvatureCoherence, ANegativeExponentOrLengthIsRefused) {
+  expect_refused([](FieldOptions& o) { o.curvature_coherence = -1; });
+  expect_refused([](FieldOptions& o) {
+    o.curvature_coherence = 1;
+    o.curvature_coherence_length = -1;
+  });
+}
+
 TEST(CurvatureSmoothing, ANegativeLengthIsRefused) {
-  Surface s = make_surface(make_sphere(8));
-  FieldOptions opt;
-  opt.target_mu = opt.target_eta = 0.3;
-  opt.curvature_smoothing = -1;
-  EXPECT_THROW(fields_of(s, opt), InvalidInput);
+  expect_refused([](FieldOptions& o) { o.curvature_smoothing = -1; });
 }
 
 }  // namespace
