@@ -197,8 +197,17 @@ RedisJobStore::RedisJobStore(RedisEndpoint endpoint, RedisQueueOptions options)
 }
 
 RedisJobStore::~RedisJobStore() {
-  stopping_ = true;
-  closed_ = true;
+  // The flags are set under each loop's mutex: a loop that has just found
+  // them clear is then already waiting when the notification comes. Set
+  // outside, the notification could fall between its test and its wait, and
+  // the watch loop, which waits without a timeout, never woke (a test's
+  // store hung in its destructor).
+  {
+    std::lock_guard<std::mutex> g(watch_mu_);
+    stopping_ = true;
+    closed_ = true;
+  }
+  { std::lock_guard<std::mutex> g(cancel_mu_); }
   watch_cv_.notify_all();
   cancel_cv_.notify_all();
   if (watch_thread_.joinable()) watch_thread_.join();
