@@ -29,6 +29,11 @@ void add_remesh_flags(Args& args) {
   args.option("curvature-coherence", "0",
               "p (0-4): the cross field follows the curvature with its confidence times coherence^p;\n"
               "      1 drops most singularities a scan's noise makes and keeps coherent directions");
+  args.flag("fit-corner-spacing",
+            "fit the chart sizes along each feature line between corners to a whole number of charts");
+  args.option("corner-weight", "1",
+              "the wave's normalization at corners, times the paper's w1 (1-1000); about 30 holds\n"
+              "      the wave at an extremum on every corner");
   args.option("max-file-mb", "1024", "largest input file, MiB");
   args.option("max-vertices", "20000000", "largest input vertex count");
   args.option("max-refined-vertices", std::to_string(kDefaultMaxRefinedVertices), "largest vertex count after refinement (the wave needs about 30 KB per vertex)");
@@ -109,6 +114,11 @@ RemeshRequestSpec remesh_spec_from_flags(const Args& args) {
     throw UsageError("remesh: --curvature-coherence must be between 0 and " +
                      std::to_string(int(kMaxCurvatureCoherence)));
   if (coherence > 0) spec.options.set_curvature_coherence(coherence);
+  if (args.has("fit-corner-spacing")) spec.options.set_fit_corner_spacing(true);
+  const double corner_weight = args.number("corner-weight");
+  if (!(corner_weight >= 1 && corner_weight <= kMaxCornerWeight))
+    throw UsageError("remesh: --corner-weight must be between 1 and " + std::to_string(int(kMaxCornerWeight)));
+  if (corner_weight != 1) spec.options.set_corner_weight(corner_weight);
   long long mb = args.integer("max-file-mb");
   long long mv = args.integer("max-vertices");
   long long mr = args.integer("max-refined-vertices");

@@ -173,6 +173,10 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
     throw InvalidInput("options: curvature_coherence must be between 0 and " +
                        std::to_string(int(kMaxCurvatureCoherence)) + ", got " +
                        std::to_string(options.curvature_coherence()));
+  if (options.has_corner_weight() &&
+      !(options.corner_weight() >= 1 && options.corner_weight() <= kMaxCornerWeight))
+    throw InvalidInput("options: corner_weight must be between 1 and " + std::to_string(int(kMaxCornerWeight)) +
+                       ", got " + std::to_string(options.corner_weight()));
   if (options.has_chart_repair_growth() &&
       !(options.chart_repair_growth() >= 1 && options.chart_repair_growth() <= kMaxChartRepairGrowth))
     throw InvalidInput("options: chart_repair_growth must be between 1 and " +
@@ -206,6 +210,9 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
   if (options.max_refined_vertices() > 0) fopt.max_refined_vertices = options.max_refined_vertices();
   if (options.has_curvature_smoothing()) fopt.curvature_smoothing = options.curvature_smoothing();
   if (options.has_curvature_coherence()) fopt.curvature_coherence = options.curvature_coherence();
+  if (options.has_fit_corner_spacing()) fopt.fit_corner_spacing = options.fit_corner_spacing();
+  WaveOptions wopt = popt.wave;
+  if (options.has_corner_weight()) wopt.corner_norm_weight = options.corner_weight();
   set_chart_targets(art.sizing, fopt);
 
   // 2-4. fields, wave, msc; charts that are not valid disks with 4 sides
@@ -321,7 +328,7 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
     }
     {
       StageTimer t(ctx, report, "wave");
-      art.wave = solve_wave(surface, art.fields, popt.wave, ctx);
+      art.wave = solve_wave(surface, art.fields, wopt, ctx);
       t.figure("iterations", art.wave.iterations);
       t.figure("edge_energy", art.wave.edge_energy);
       t.figure("norm_energy", art.wave.norm_energy);
@@ -456,7 +463,7 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
     in.constraints = &constraints;
     in.options = &options;
     in.field_options = &fopt;
-    in.wave_options = &popt.wave;
+    in.wave_options = &wopt;
     in.msc_options = &popt.msc;
     in.param_options = &popt.param;
     in.quad_options = &qopt;

@@ -66,6 +66,7 @@ inline constexpr double kMaxChartRepairGrowth = 1000;
 // The largest curvature smoothing a remesh accepts (RemeshOptions), in charts.
 inline constexpr double kMaxCurvatureSmoothing = 10;
 inline constexpr double kMaxCurvatureCoherence = 4;
+inline constexpr double kMaxCornerWeight = 1000;
 
 // Every stage's options; the defaults are the paper's.
 struct PipelineOptions {

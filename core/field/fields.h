@@ -129,10 +129,13 @@ struct FieldOptions {
   // smaller change within max_spacing_stretch of growth and
   // max_spacing_shrink of shrinking; others are left alone) through rows of
   // weight spacing_weight (times the system's diagonal there), and the
-  // fields are solved again. Off by default: at 2000 quads it takes
-  // fandisk's corners within 90 +- 10 degrees from 54 % to 65 % (and 47K to
-  // 61K vertices), but casting then ends with invalid charts: its chart
-  // repair would refine past 4 times the first round's vertices.
+  // fields are solved again. Off by default (RemeshOptions::
+  // fit_corner_spacing turns it on). With WaveOptions::corner_norm_weight
+  // 30, at 2000 quads: fandisk from 54 % to 67 % of the quad corners within
+  // 90 +- 10 degrees and from 10 to 4 inverted quads; block from 7 regions
+  // left invalid to 1; but casting, which gives a mesh without them, fails
+  // with 1 region that is no disk, and modular_universal_joint leaves 7
+  // instead of 5 (both fail).
   bool fit_corner_spacing = false;
   double spacing_weight = 1.0;
   double max_spacing_stretch = 2.5;

@@ -58,6 +58,10 @@ void fill_wave(const WaveResult& w, v1::WaveStageReport& r) {
   *r.mutable_vertex_residual() = summarize(w.vertex_residual);
   r.set_corner_lines(uint64_t(std::max(0, w.corner_parity.lines)));
   r.set_corner_parity_violations(uint64_t(std::max(0, w.corner_parity.violated)));
+  *r.mutable_amplitude() = summarize(w.amplitude.amplitude);
+  r.set_unit_amplitude_share(w.amplitude.unit_share);
+  *r.mutable_corner_amplitude() = summarize(w.amplitude.corner_amplitude);
+  r.set_weak_corners(uint64_t(std::max(0, w.amplitude.weak_corners)));
 }
 
 void fill_msc(const QuasiDualComplex& c, v1::MscStageReport& r) {
@@ -110,12 +114,14 @@ void fill_effective(const ReportInputs& in, v1::EffectiveOptions& e) {
     e.set_max_curvature_ratio(f->max_curvature_ratio);
     e.set_samples_per_chart_side(f->samples_per_chart_side);
     e.set_max_refined_vertices(f->max_refined_vertices);
+    e.set_fit_corner_spacing(f->fit_corner_spacing);
     e.set_target_mu(f->target_mu);
     e.set_target_eta(f->target_eta);
   }
   if (const WaveOptions* w = in.wave_options) {
     e.set_w_norm(w->w_norm);
     e.set_w_rank(w->w_rank);
+    e.set_corner_weight(w->corner_norm_weight);
     e.set_wave_init(wave_init_name(w->init));
     e.set_wave_method(wave_method_name(w->method));
     e.set_wave_max_iterations(uint32_t(std::max(0, w->max_iterations)));

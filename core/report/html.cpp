@@ -204,6 +204,9 @@ std::string report_html(const v1::Report& r, const std::vector<HtmlPicture>& pic
     t.row("wave iterations", std::to_string(r.wave().iterations()));
     t.row("wave energy edge / norm / rank",
           num(r.wave().edge_energy()) + " / " + num(r.wave().norm_energy()) + " / " + num(r.wave().rank_energy()));
+    t.row("wave |f| within 0.9 - 1.1", num(100 * r.wave().unit_amplitude_share()) + " %");
+    t.row("corners with |cc| < 0.5",
+          std::to_string(r.wave().weak_corners()) + " of " + std::to_string(r.wave().corner_amplitude().count()));
     t.row("critical points min / saddle / max", std::to_string(r.msc().minima()) + " / " +
                                                     std::to_string(r.msc().saddles()) + " / " +
                                                     std::to_string(r.msc().maxima()));

@@ -154,7 +154,8 @@ ReducedWaveSystem::ReducedWaveSystem(const WaveProblem& problem) : problem_(&pro
   w_.assign(max_star_, Vector3d::Zero());
 }
 
-double ReducedWaveSystem::energy(const std::vector<Vector4d>& f, double w_norm, double w_rank) const {
+double ReducedWaveSystem::energy(const std::vector<Vector4d>& f, double w_norm, double w_rank,
+                                 double w_norm_corner) const {
   double sum = 0;
   for (int v = 0; v < nv_; ++v) {
     for (int k = row_start_[v]; k < row_start_[v + 1]; ++k) {
@@ -163,13 +164,13 @@ double ReducedWaveSystem::energy(const std::vector<Vector4d>& f, double w_norm, 
     }
     const double n = f[v].squaredNorm() - 1.0;
     const double h = f[v][0] * f[v][3] - f[v][1] * f[v][2];
-    sum += w_norm * n * n + w_rank * h * h;
+    sum += (problem_->kind[v] == WaveVertexKind::Corner ? w_norm_corner : w_norm) * n * n + w_rank * h * h;
   }
   return sum;
 }
 
 void ReducedWaveSystem::assemble(const std::vector<Vector4d>* f, double w_norm, double w_rank,
-                                 double lambda, double cc_shift, double t_regularization,
+                                 double w_norm_corner, double lambda, double cc_shift, double t_regularization,
                                  bool with_gradient) {
   double* values = s_.valuePtr();
   std::copy(edge_values_.begin(), edge_values_.end(), values);
@@ -182,7 +183,8 @@ void ReducedWaveSystem::assemble(const std::vector<Vector4d>* f, double w_norm, 
     Eigen::Matrix4d jtj = Eigen::Matrix4d::Zero();
     Vector4d jtr = Vector4d::Zero();
     if (f) {
-      const VertexResidual vr = vertex_residual(VertexTerms::NormAndRank, (*f)[v], w_norm, w_rank);
+      const double wn = problem_->kind[v] == WaveVertexKind::Corner ? w_norm_corner : w_norm;
+      const VertexResidual vr = vertex_residual(VertexTerms::NormAndRank, (*f)[v], wn, w_rank);
       jtj.noalias() = vr.J.transpose() * vr.J;
       jtr.noalias() = vr.J.transpose() * vr.r;
     }
@@ -277,8 +279,9 @@ LmOutcome ReducedWaveSystem::minimize(std::vector<Vector4d>& f, const WaveOption
     analyzed_ = true;
   }
   Eigen::VectorXd delta_cc(nv_);
+  const double w_norm_corner = options.w_norm * options.corner_norm_weight;
   auto energy_of = [&](const std::vector<Vector4d>& g) {
-    return energy(g, options.w_norm, options.w_rank);
+    return energy(g, options.w_norm, options.w_rank, w_norm_corner);
   };
   // Every step reassembles: lambda enters A_tt, so S changes even when f
   // does not.
@@ -310,7 +313,7 @@ LmOutcome ReducedWaveSystem::minimize(std::vector<Vector4d>& f, const WaveOption
     return false;
   };
   auto step_at = [&](const std::vector<Vector4d>& fv, double lambda, bool, Eigen::VectorXd& delta) {
-    assemble(&fv, options.w_norm, options.w_rank, lambda, 0.0, 0.0, true);
+    assemble(&fv, options.w_norm, options.w_rank, w_norm_corner, lambda, 0.0, 0.0, true);
     if (!(options.reuse_cg_iterations > 0 && have_factor && reuse_factor(delta_cc))) {
       solver_.factorize(s_, "wave Gauss-Newton step");
       have_factor = true;
@@ -366,7 +369,7 @@ std::vector<Vector4d> ReducedWaveSystem::initialize(const WaveOptions& options, 
     area += problem_->vertex_area[v];
   }
   const double sigma = options.init_shift * trace / area;
-  assemble(nullptr, options.w_norm, options.w_rank, 0.0, sigma, 1e-10 * trace / nv_, false);
+  assemble(nullptr, options.w_norm, options.w_rank, options.w_norm, 0.0, sigma, 1e-10 * trace / nv_, false);
   if (!analyzed_) {
     solver_.analyze(s_);
     analyzed_ = true;

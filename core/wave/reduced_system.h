@@ -35,12 +35,14 @@ class ReducedWaveSystem {
   std::vector<Eigen::Vector4d> initialize(const WaveOptions& options, StageContext& ctx,
                                           int& iterations, double progress_from, double progress_to);
 
-  double energy(const std::vector<Eigen::Vector4d>& f, double w_norm, double w_rank) const;
+  // Eq. 19 with the normalization weighted w_norm_corner at corners
+  // (WaveOptions::corner_norm_weight).
+  double energy(const std::vector<Eigen::Vector4d>& f, double w_norm, double w_rank, double w_norm_corner) const;
 
  private:
   // Builds S and its right-hand side for the given linearization; keeps what
   // back-substitution needs. Allocates nothing.
-  void assemble(const std::vector<Eigen::Vector4d>* f, double w_norm, double w_rank, double lambda,
+  void assemble(const std::vector<Eigen::Vector4d>* f, double w_norm, double w_rank, double w_norm_corner, double lambda,
                 double cc_shift, double t_regularization, bool with_gradient);
   // The full step (4 per vertex) from its cc part.
   void back_substitute(const Eigen::VectorXd& delta_cc, Eigen::VectorXd& delta) const;

@@ -43,6 +43,8 @@ WaveVertexKind feature_kind(const TriMesh& mesh, const FieldResult& fields, int 
 void check_options(const WaveOptions& o) {
   auto bad = [](const std::string& what) { throw InvalidInput("wave options: " + what); };
   if (!(o.w_norm >= 0) || !(o.w_rank >= 0)) bad("w_norm and w_rank must be >= 0");
+  if (!(o.corner_norm_weight >= 0) || !std::isfinite(o.corner_norm_weight))
+    bad("corner_norm_weight must be finite and >= 0");
   if (o.max_iterations < 0) bad("max_iterations must be >= 0");
   if (o.init_inverse_iterations < 1) bad("init_inverse_iterations must be >= 1");
   if (!(o.initial_damping > 0) || !(o.damping_decrease > 1) || !(o.damping_increase > 1) ||
@@ -216,6 +218,25 @@ CornerParity corner_parity(const WaveProblem& problem, const std::vector<Vector4
   return out;
 }
 
+WaveAmplitude wave_amplitude(const WaveProblem& problem, const std::vector<Vector4d>& f, double weak_below) {
+  if (static_cast<int>(f.size()) != problem.num_vertices || problem.kind.size() != f.size())
+    throw InvalidInput("wave amplitude: " + std::to_string(f.size()) + " values for " +
+                       std::to_string(problem.num_vertices) + " vertices");
+  WaveAmplitude out;
+  out.amplitude.reserve(f.size());
+  size_t unit = 0;
+  for (size_t v = 0; v < f.size(); ++v) {
+    const double a = f[v].norm();
+    out.amplitude.push_back(a);
+    unit += a >= 0.9 && a <= 1.1;
+    if (problem.kind[v] != WaveVertexKind::Corner) continue;
+    out.corner_amplitude.push_back(std::abs(f[v][0]));
+    out.weak_corners += std::abs(f[v][0]) < weak_below;
+  }
+  out.unit_share = f.empty() ? 0.0 : static_cast<double>(unit) / static_cast<double>(f.size());
+  return out;
+}
+
 WaveEnergy wave_energy(const WaveProblem& problem, const std::vector<Vector4d>& f, double w_norm,
                        double w_rank) {
   if (static_cast<int>(f.size()) != problem.num_vertices)
@@ -349,17 +370,20 @@ WaveResult solve_wave(const WaveProblem& problem, const WaveOptions& options, St
   result.rank_energy = energy.rank;
   result.vertex_residual = wave_vertex_residual(problem, f, options.w_norm, options.w_rank);
   result.corner_parity = corner_parity(problem, f);
+  result.amplitude = wave_amplitude(problem, f);
   result.f = std::move(f);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ctx.log().info(
       "wave: {} vertices, {} init, {} method: {} inverse iterations, {} LM iterations ({} accepted, "
       "{} factorizations, {}); E = {:.3e} (edge {:.3e}, norm {:.3e}, rank {:.3e}); corner parity violated on {} "
-      "of {} lines; {:.3f} s",
+      "of {} lines; |f| in [0.9, 1.1] at {:.1f} % of the vertices, {} of {} corners with |cc| < 0.5; {:.3f} s",
       nv, options.init == WaveInit::Linear ? "linear" : options.init == WaveInit::Seed ? "seed" : "pgp",
       options.method == WaveMethod::Direct ? "direct" : "indirect", result.init_iterations,
       result.iterations, result.accepted_steps, result.factorizations, result.stop_reason, energy.total(), energy.edge,
-      energy.norm, energy.rank, result.corner_parity.violated, result.corner_parity.lines, seconds);
+      energy.norm, energy.rank, result.corner_parity.violated, result.corner_parity.lines,
+      100 * result.amplitude.unit_share, result.amplitude.weak_corners, result.amplitude.corner_amplitude.size(),
+      seconds);
   ctx.progress(1.0, "done");
   return result;
 }

@@ -26,6 +26,15 @@ enum class WaveMethod { Direct, Indirect };
 struct WaveOptions {
   double w_norm = 0.15;  // w1
   double w_rank = 0.15;  // w2
+  // [derived, direct method] Eq. 21 leaves a corner only cc, and with w1
+  // alone a corner whose neighbours' phases disagree ends near cc = 0
+  // instead of at an extremum (block at 2000 quads: 32 of 93 corners below
+  // |cc| = 0.5, fandisk 4 of 23): a node of the layout that the wave does
+  // not support. The LM weights the normalization at corners this many
+  // times w1; 30 holds every corner of both above 0.5. The reported
+  // energies are eq. 19's own. 1 = the paper's, the default (see
+  // FieldOptions::fit_corner_spacing for what 30 does to the charts).
+  double corner_norm_weight = 1.0;
   WaveInit init = WaveInit::Linear;
   WaveMethod method = WaveMethod::Direct;
   int max_iterations = 200;          // LM iterations (factorizations), accepted or not
@@ -133,6 +142,21 @@ struct CornerParity {
 };
 CornerParity corner_parity(const WaveProblem& problem, const std::vector<Eigen::Vector4d>& f);
 
+// The post-conditions of ALGORITHM.md §5: a unit wave has |f| = 1 at every
+// vertex and an extremum, |cc| = 1, at every corner (there cs = sc = ss = 0).
+// Where the chart sides along a feature line do not fit between its corners,
+// the wave can lose its amplitude at a corner instead of compressing along
+// the line; a corner with |cc| below weak_below (the msc's sanity threshold)
+// is a node of the layout that the wave does not support.
+struct WaveAmplitude {
+  std::vector<double> amplitude;         // |f| per vertex
+  double unit_share = 0;                 // share of the vertices with |f| in [0.9, 1.1]
+  std::vector<double> corner_amplitude;  // |cc| per corner, in vertex order
+  int weak_corners = 0;                  // corners with |cc| < weak_below
+};
+WaveAmplitude wave_amplitude(const WaveProblem& problem, const std::vector<Eigen::Vector4d>& f,
+                             double weak_below = 0.5);
+
 // The terms of eq. 19 for a given f (the edge term is the sum over both
 // rows of every edge).
 struct WaveEnergy {
@@ -160,6 +184,7 @@ struct WaveResult {
   int init_iterations = 0;       // inverse iterations of the linear init
   int factorizations = 0;        // of the LM steps (fewer than iterations with reuse)
   CornerParity corner_parity;    // of the result
+  WaveAmplitude amplitude;       // of the result
   double init_energy = 0;        // eq. 19 right after the initialization
   std::vector<double> energy_history;  // optimized energy after init and each accepted step
   std::string stop_reason;

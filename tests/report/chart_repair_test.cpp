@@ -95,6 +95,14 @@ TEST(RemeshOptions, CurvatureCoherenceOutsideZeroToFourIsRefused) {
   }
 }
 
+TEST(RemeshOptions, CornerWeightOutsideOneToThousandIsRefused) {
+  for (double w : {0.5, 1001.0, std::nan("")}) {
+    wavequad::v1::RemeshOptions options;
+    options.set_corner_weight(w);
+    expect_refused(options, "corner_weight must be between 1 and 1000", "corner weight " + std::to_string(w));
+  }
+}
+
 TEST(ChartRepair, ReasonKindsDropVertexIds) {
   EXPECT_EQ(invalid_reason_kind("corner 1234 repeats"), "a repeated corner");
   EXPECT_EQ(invalid_reason_kind("boundary pinched at vertex 77"), "boundary pinched");

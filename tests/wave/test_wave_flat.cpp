@@ -102,6 +102,32 @@ TEST(WaveFlat, CornerParityOfTheSquare) {
   EXPECT_THROW(corner_parity(broken, flat), InvalidInput);
 }
 
+// The post-conditions: the exact wave is unit everywhere with |cc| = 1 at
+// the 4 corners; a wave of amplitude 0.3 fails both.
+TEST(WaveFlat, AmplitudeOfTheSquare) {
+  FlatCase c = test::make_flat_square(40, 0.0, kMu, kEta);
+  const WaveProblem p = make_wave_problem(c.mesh, c.fields);
+  StageContext ctx;
+  const WaveResult r = solve_wave(p, WaveOptions{}, ctx);
+  ASSERT_EQ(r.amplitude.amplitude.size(), static_cast<size_t>(p.num_vertices));
+  EXPECT_EQ(r.amplitude.unit_share, 1.0);
+  for (double a : r.amplitude.amplitude) EXPECT_NEAR(a, 1.0, 1e-6);
+  ASSERT_EQ(r.amplitude.corner_amplitude.size(), 4u);
+  for (double a : r.amplitude.corner_amplitude) EXPECT_NEAR(a, 1.0, 1e-6);
+  EXPECT_EQ(r.amplitude.weak_corners, 0);
+
+  std::vector<Eigen::Vector4d> weak(p.num_vertices, Eigen::Vector4d(0.3, 0, 0, 0));
+  const int inside = (p.num_vertices - 1) / 2;  // the middle vertex: no corner
+  ASSERT_EQ(p.kind[inside], WaveVertexKind::Free);
+  weak[inside] = Eigen::Vector4d(0.5, 0.5, 0.5, 0.5);
+  const WaveAmplitude a = wave_amplitude(p, weak);
+  EXPECT_DOUBLE_EQ(a.unit_share, 1.0 / p.num_vertices);
+  EXPECT_EQ(a.weak_corners, 4);
+  for (double x : a.corner_amplitude) EXPECT_DOUBLE_EQ(x, 0.3);
+  EXPECT_EQ(wave_amplitude(p, weak, 0.25).weak_corners, 0);
+  EXPECT_THROW(wave_amplitude(p, {}), InvalidInput);
+}
+
 TEST(WaveFlat, SquareVertexResidualSumsToTheEnergy) {
   FlatCase c = test::make_flat_square(20, 0.0, kMu, kEta);
   const WaveProblem p = make_wave_problem(c.mesh, c.fields);

@@ -4,12 +4,14 @@
 // against the indirect method's (ZHLB §7's claim) on fandisk and a bunny.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
 #include <memory>
 #include <string>
 
+#include "core/common/errors.h"
 #include "core/field/fields.h"
 #include "core/mesh/io.h"
 #include "core/mesh/validate.h"
@@ -80,6 +82,32 @@ TEST(WaveMeshes, FandiskConstraintsHoldExactlyAndEnergyDecreases) {
   EXPECT_EQ(r.corner_parity.lines, 33);
   EXPECT_LE(r.corner_parity.violated, r.corner_parity.lines);
   std::printf("fandisk corner parity: %d of %d lines violated\n", r.corner_parity.violated, r.corner_parity.lines);
+}
+
+// WaveOptions::corner_norm_weight: weighted, every corner of fandisk is an
+// extremum of the wave (|cc| >= 0.5); the constraints still hold exactly and
+// the LM's energy still falls at every accepted step.
+TEST(WaveMeshes, FandiskCornerWeightHoldsTheCornersAtExtrema) {
+  const MeshCase& c = mesh_case("fandisk.off");
+  const WaveProblem p = make_wave_problem(c.surface.mesh, c.fields);
+  StageContext ctx;
+  const WaveResult paper = solve_wave(p, WaveOptions{}, ctx);
+  WaveOptions weighted_options;
+  weighted_options.corner_norm_weight = 30;
+  const WaveResult weighted = solve_wave(p, weighted_options, ctx);
+  expect_constraints_exact(p, weighted);
+  expect_monotone(weighted);
+  auto weakest = [](const WaveResult& r) {
+    return *std::min_element(r.amplitude.corner_amplitude.begin(), r.amplitude.corner_amplitude.end());
+  };
+  ASSERT_EQ(weighted.amplitude.corner_amplitude.size(), 23u);
+  std::printf("fandisk corners with |cc| < 0.5: %d of 23 (weakest %.3f) with weight 1, %d (weakest %.3f) with 30\n",
+              paper.amplitude.weak_corners, weakest(paper), weighted.amplitude.weak_corners, weakest(weighted));
+  EXPECT_EQ(weighted.amplitude.weak_corners, 0);
+  EXPECT_GT(weakest(weighted), weakest(paper));
+  WaveOptions bad;
+  bad.corner_norm_weight = -1;
+  EXPECT_THROW(solve_wave(p, bad, ctx), InvalidInput);
 }
 
 // The two gauges agree up to rounding amplified over the LM steps (a gauge
