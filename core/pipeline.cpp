@@ -163,26 +163,19 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
   if (options.has_chart_repair_rounds() && options.chart_repair_rounds() > kMaxChartRepairRounds)
     throw InvalidInput("options: chart_repair_rounds must be at most " + std::to_string(kMaxChartRepairRounds) +
                        ", got " + std::to_string(options.chart_repair_rounds()));
-  if (options.has_curvature_smoothing() &&
-      !(options.curvature_smoothing() >= 0 && options.curvature_smoothing() <= kMaxCurvatureSmoothing))
-    throw InvalidInput("options: curvature_smoothing must be between 0 and " +
-                       std::to_string(int(kMaxCurvatureSmoothing)) + " charts, got " +
-                       std::to_string(options.curvature_smoothing()));
-  if (options.has_curvature_coherence() &&
-      !(options.curvature_coherence() >= 0 && options.curvature_coherence() <= kMaxCurvatureCoherence))
-    throw InvalidInput("options: curvature_coherence must be between 0 and " +
-                       std::to_string(int(kMaxCurvatureCoherence)) + ", got " +
-                       std::to_string(options.curvature_coherence()));
-  if (options.has_corner_weight() &&
-      !(options.corner_weight() >= 1 && options.corner_weight() <= kMaxCornerWeight))
-    throw InvalidInput("options: corner_weight must be between 1 and " + std::to_string(int(kMaxCornerWeight)) +
-                       ", got " + std::to_string(options.corner_weight()));
-  if (options.has_chart_repair_growth() &&
-      !(options.chart_repair_growth() >= 1 && options.chart_repair_growth() <= kMaxChartRepairGrowth))
-    throw InvalidInput("options: chart_repair_growth must be between 1 and " +
-                       std::to_string(int(kMaxChartRepairGrowth)) +
-                       " (a multiple of the first round's vertex count), got " +
-                       std::to_string(options.chart_repair_growth()));
+  // A real option, when given, within [lo, hi]; `unit` follows hi in the message.
+  auto check_range = [](bool given, double value, const char* name, double lo, double hi, const char* unit) {
+    if (given && !(value >= lo && value <= hi))
+      throw InvalidInput(std::string("options: ") + name + " must be between " + std::to_string(int(lo)) + " and " +
+                         std::to_string(int(hi)) + unit + ", got " + std::to_string(value));
+  };
+  check_range(options.has_curvature_smoothing(), options.curvature_smoothing(), "curvature_smoothing", 0,
+              kMaxCurvatureSmoothing, " charts");
+  check_range(options.has_curvature_coherence(), options.curvature_coherence(), "curvature_coherence", 0,
+              kMaxCurvatureCoherence, "");
+  check_range(options.has_corner_weight(), options.corner_weight(), "corner_weight", 1, kMaxCornerWeight, "");
+  check_range(options.has_chart_repair_growth(), options.chart_repair_growth(), "chart_repair_growth", 1,
+              kMaxChartRepairGrowth, " (a multiple of the first round's vertex count)");
 
   // 1. prepare
   {

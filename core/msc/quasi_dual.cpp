@@ -644,6 +644,25 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
       if (s.edge_on_boundary(e) && seg_of_edge[e] < 0) trace_segment(s.edge_vertices[e][0]);
   };
   trace_segments();
+  // Whether a cut path runs against the direction its mesh path is keyed by
+  // (the lower of its first two and its last two vertices first), so that
+  // both cut copies of a feature segment name one quasi-dual edge.
+  auto runs_backwards = [&](const std::vector<int>& cut_path) {
+    const size_t n = cut_path.size();
+    return std::make_pair(s.mesh_vertex[cut_path[n - 1]], s.mesh_vertex[cut_path[n - 2]]) <
+           std::make_pair(s.mesh_vertex[cut_path[0]], s.mesh_vertex[cut_path[1]]);
+  };
+  auto mesh_path = [&](const std::vector<int>& cut_path) {
+    std::vector<int> p(cut_path.size());
+    for (size_t i = 0; i < p.size(); ++i) p[i] = s.mesh_vertex[cut_path[i]];
+    return p;
+  };
+  // The mesh path of a cut path in its keyed direction.
+  auto keyed_mesh_path = [&](const std::vector<int>& cut_path) {
+    std::vector<int> p = mesh_path(cut_path);
+    if (runs_backwards(cut_path)) std::reverse(p.begin(), p.end());
+    return p;
+  };
   for (int e = 0; e < ne; ++e) {
     if (!s.edge_on_boundary(e)) continue;
     const int seg = seg_of_edge[e];
@@ -1467,13 +1486,12 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
         return true;
       };
       // The open path vertex nearest to half its length, counted in the
-      // direction qd_edge_of_segment keys a mesh path by, so both sides of a
-      // feature pick the same one; -1 when there is none (a path of one edge).
+      // keyed direction (runs_backwards), so both sides of a feature pick
+      // the same one; -1 when there is none (a path of one edge).
       auto middle_index = [&](const std::vector<int>& path, const auto& open) {
         const int n = static_cast<int>(path.size());
         if (n < 3) return -1;
-        const bool flip = std::make_pair(s.mesh_vertex[path[n - 1]], s.mesh_vertex[path[n - 2]]) <
-                          std::make_pair(s.mesh_vertex[path[0]], s.mesh_vertex[path[1]]);
+        const bool flip = runs_backwards(path);
         auto at = [&](int i) { return flip ? n - 1 - i : i; };
         std::vector<double> arc(n, 0.0);
         for (int i = 1; i < n; ++i) arc[i] = arc[i - 1] + (point(path[at(i)]) - point(path[at(i - 1)])).norm();
@@ -1510,10 +1528,7 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
       {
         std::map<std::pair<int, int>, size_t> side_of_key;
         for (size_t sg = 0; sg < segments.size(); ++sg) {
-          std::vector<int> p(segments[sg].vertices.size());
-          for (size_t k = 0; k < p.size(); ++k) p[k] = s.mesh_vertex[segments[sg].vertices[k]];
-          std::vector<int> r(p.rbegin(), p.rend());
-          if (std::make_pair(r[0], r[1]) < std::make_pair(p[0], p[1])) p.swap(r);
+          const std::vector<int> p = keyed_mesh_path(segments[sg].vertices);
           auto [it, fresh] = side_of_key.emplace(std::make_pair(p[0], p[1]), sides.size());
           if (fresh) sides.emplace_back();
           LayoutSide& side = sides[it->second];
@@ -1690,11 +1705,6 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
   };
   std::vector<int> edge_of_diagonal(diagonals.size(), -1);
   std::map<std::pair<int, int>, int> edge_of_segment_key;
-  auto mesh_path = [&](const std::vector<int>& cut_path) {
-    std::vector<int> p(cut_path.size());
-    for (size_t i = 0; i < p.size(); ++i) p[i] = s.mesh_vertex[cut_path[i]];
-    return p;
-  };
   auto qd_edge_of_diagonal = [&](int d) {
     if (edge_of_diagonal[d] < 0) {
       QuasiDualEdge qe;
@@ -1707,9 +1717,7 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
     return edge_of_diagonal[d];
   };
   auto qd_edge_of_segment = [&](int sg) {
-    std::vector<int> p = mesh_path(segments[sg].vertices);
-    std::vector<int> r(p.rbegin(), p.rend());
-    if (std::make_pair(r[0], r[1]) < std::make_pair(p[0], p[1])) p.swap(r);
+    std::vector<int> p = keyed_mesh_path(segments[sg].vertices);
     const auto key = std::make_pair(p[0], p[1]);
     auto it = edge_of_segment_key.find(key);
     if (it != edge_of_segment_key.end()) return it->second;
