@@ -238,26 +238,39 @@ FeatureExtrema feature_extrema(const TriMesh& mesh, const std::vector<double>& F
   return out;
 }
 
-// MscOptions::trim_free_ends: uncuts, from the free end of every line that
-// has one, the edges back to the first vertex that is an extremum of the 1D
-// wave along the line with |F| >= threshold, or to its junction. A line free
-// at both ends is left whole: trimmed at both, it would float inside a
-// chart. Returns the number of lines trimmed; adds the edges uncut to *uncut.
+// MscOptions::trim_free_ends: uncuts, from each free end of a line, the
+// edges back to the first vertex that is an extremum of the 1D wave along the
+// line with |F| >= threshold, or to its junction. A line free at both ends
+// keeps the stretch between its first and last such extremum, a chart side
+// or more whose ends are nodes of the wave; with fewer than two it is not cut
+// at all: it is shorter than a chart side, and the chart it lies in would
+// wrap round it. Returns the number of lines trimmed; adds the edges uncut to
+// *uncut and the lines left wholly uncut to *dropped.
 int trim_free_ends(const std::vector<double>& F, const FeatureExtrema& fx, double threshold,
-                   std::vector<uint8_t>& cut, int* uncut) {
+                   std::vector<uint8_t>& cut, int* uncut, int* dropped) {
   int trimmed = 0;
   for (const Chain& c : fx.chains) {
     if (c.closed) continue;
     const int n = static_cast<int>(c.vertices.size());
-    const bool from_first = fx.free_end[c.vertices[0]] != 0;
-    if (from_first == (fx.free_end[c.vertices[n - 1]] != 0)) continue;
-    for (int k = 1; k < n; ++k) {
-      const int i = from_first ? k : n - 1 - k;
-      cut[c.edges[from_first ? k - 1 : i]] = 0;
-      ++*uncut;
+    const bool free_first = fx.free_end[c.vertices[0]] != 0, free_last = fx.free_end[c.vertices[n - 1]] != 0;
+    if (!free_first && !free_last) continue;
+    auto wave_node = [&](int i) {
       const int v = c.vertices[i];
-      if (fx.node[v] != 0 && std::abs(F[v]) >= threshold) break;
-    }
+      return fx.node[v] != 0 && std::abs(F[v]) >= threshold;
+    };
+    // Vertices lo..hi (by index along the chain) stay cut.
+    int lo = 0, hi = n - 1;
+    if (free_first)
+      for (lo = 1; lo < n - 1 && !wave_node(lo);) ++lo;
+    if (free_last)
+      for (hi = n - 2; hi > 0 && !wave_node(hi);) --hi;
+    if (lo >= hi) lo = hi = 0;  // nothing between: the whole line is uncut
+    for (int i = 0; i < n - 1; ++i)
+      if (i < lo || i >= hi) {
+        cut[c.edges[i]] = 0;
+        ++*uncut;
+      }
+    *dropped += lo == hi;
     ++trimmed;
   }
   return trimmed;
@@ -408,12 +421,12 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
   FeatureExtrema fx = feature_extrema(mesh, F, cut, feat.vertex_is_corner, options);
   if (options.trim_free_ends && !cut.empty()) {
     out.trimmed_free_ends =
-        trim_free_ends(F, fx, options.sanity_threshold, cut, &out.trimmed_edges);
+        trim_free_ends(F, fx, options.sanity_threshold, cut, &out.trimmed_edges, &out.uncut_lines);
     if (out.trimmed_free_ends > 0) {
       fx = feature_extrema(mesh, F, cut, feat.vertex_is_corner, options);
       ctx.log().info("msc: {} feature lines end inside the surface; {} edges from their free ends back to a node "
-                     "of the wave are not cut",
-                     out.trimmed_free_ends, out.trimmed_edges);
+                     "of the wave are not cut ({} lines shorter than a chart side not cut at all)",
+                     out.trimmed_free_ends, out.trimmed_edges, out.uncut_lines);
     }
   }
   const CutSurface s = build_cut_surface(mesh, cut);

@@ -65,7 +65,8 @@ struct MscOptions {
   // a chart (a chart touching both sides of one feature node). With this
   // on, the line's last stretch, from the free end back to its nearest
   // extremum of the wave that passes the sanity filter (or its junction), is
-  // not cut: the line ends at a node of the wave's grid.
+  // not cut: the line ends at a node of the wave's grid. A line free at both
+  // ends with fewer than two such extrema is not cut at all.
   bool trim_free_ends = true;
   // A region that is an annulus (a tube thinner than the charts round a
   // hole or a handle) is cut into two disks by two seams from rim to rim.
@@ -168,6 +169,7 @@ struct QuasiDualComplex {
   int annuli_cut = 0;             // annuli cut into two disks by two max-min seams
   int trimmed_free_ends = 0;      // feature lines cut back to a node of the wave
   int trimmed_edges = 0;          // feature edges left uncut by that
+  int uncut_lines = 0;            // lines free at both ends with no chart side between wave nodes
   int split_sides = 0;            // subdivide_layout: sides split at their middle
   int fanned_regions = 0;         // subdivide_layout: regions fanned from a new node
   std::vector<Separatrix> separatrices;

@@ -146,13 +146,13 @@ TEST(QuasiDual, SubdividedLayoutLeavesAValidLayoutAlone) {
 
 // The unit square on a 40 x 64 grid with the paper's wave (mu 0.2, eta
 // 0.125); its boundary and the line x = 0.4 (an extremum line of the wave)
-// from y = 0 up to line_end are features.
+// from y = line_start up to line_end are features.
 struct SquareWithLine {
   Surface s;
   FieldResult fr;
   WaveResult w;
 };
-SquareWithLine square_with_line(double line_end) {
+SquareWithLine square_with_line(double line_end, double line_start = 0.0) {
   const double mu = 0.2, eta = 0.125;
   SquareWithLine sq{surface_as_is(make_grid(40, 64, 1.0, 1.0, true)), {}, {}};
   const TriMesh& m = sq.s.mesh;
@@ -160,7 +160,8 @@ SquareWithLine square_with_line(double line_end) {
   for (auto eh : m.edges()) {
     const auto a = m.point(m.to_vertex_handle(m.halfedge_handle(eh, 0)));
     const auto b = m.point(m.to_vertex_handle(m.halfedge_handle(eh, 1)));
-    if (std::abs(a[0] - 0.4) < 1e-9 && std::abs(b[0] - 0.4) < 1e-9 && std::max(a[1], b[1]) < line_end + 1e-9)
+    if (std::abs(a[0] - 0.4) < 1e-9 && std::abs(b[0] - 0.4) < 1e-9 && std::max(a[1], b[1]) < line_end + 1e-9 &&
+        std::min(a[1], b[1]) > line_start - 1e-9)
       sq.fr.features.edge_is_feature[eh.idx()] = 1;
   }
   sq.w = wave_from(m, [&](int v) {
@@ -234,6 +235,52 @@ TEST(QuasiDual, AFeatureLineStoppingOffTheGridIsCutBackToANodeOfTheWave) {
   // line's last node.
   ASSERT_FALSE(uncut.invalid_regions.empty());
   EXPECT_EQ(invalid_reason_kind(uncut.invalid_reasons.front()), "a repeated corner");
+}
+
+// Count of chart sides along the line x = 0.4.
+int sides_on_line(const TriMesh& m, const QuasiDualComplex& q) {
+  int on_line = 0;
+  for (const QuasiDualEdge& e : q.edges) {
+    const auto p = m.point(m.vertex_handle(e.vertices[1]));
+    if (e.on_feature && std::abs(p[0] - 0.4) < 1e-9) ++on_line;
+  }
+  return on_line;
+}
+
+// A line free at both ends, y = 0.1875 .. 0.5625 (each end halfway between
+// two of the wave's extrema along it), is cut back at both ends to the
+// extrema y = 0.25 and 0.5: two chart sides of the 5 x 8 grid. Cut whole, it
+// is a slit in the charts it ends in.
+TEST(QuasiDual, AFloatingFeatureLineIsCutBackToNodesOfTheWaveAtBothEnds) {
+  auto [s, fr, w] = square_with_line(0.5625, 0.1875);
+  QuasiDualComplex q = build_quasi_dual(s, fr, w, MscOptions{}, quiet_context());
+  expect_consistent(s.mesh, q);
+  EXPECT_EQ(q.trimmed_free_ends, 1);
+  EXPECT_EQ(q.trimmed_edges, 8);  // 4 edges of 1/64 at each end
+  EXPECT_EQ(q.uncut_lines, 0);
+  EXPECT_TRUE(q.invalid_regions.empty()) << (q.invalid_reasons.empty() ? "" : q.invalid_reasons[0]);
+  EXPECT_EQ(q.charts.size(), 40u);
+  EXPECT_EQ(sides_on_line(s.mesh, q), 2);  // y = 0.25 .. 0.375 .. 0.5, each shared by the charts beside it
+
+  MscOptions keep;
+  keep.trim_free_ends = false;
+  QuasiDualComplex uncut = build_quasi_dual(s, fr, w, keep, quiet_context());
+  EXPECT_FALSE(uncut.invalid_regions.empty());
+}
+
+// A line free at both ends with no extremum of the wave strictly inside,
+// y = 17/64 .. 23/64 (between the extrema 0.25 and 0.375), is no chart side:
+// it is not cut at all, and the complex is the plain 5 x 8 grid.
+TEST(QuasiDual, AFloatingFeatureLineShorterThanAChartSideIsNotCut) {
+  auto [s, fr, w] = square_with_line(23.0 / 64, 17.0 / 64);
+  QuasiDualComplex q = build_quasi_dual(s, fr, w, MscOptions{}, quiet_context());
+  expect_consistent(s.mesh, q);
+  EXPECT_EQ(q.trimmed_free_ends, 1);
+  EXPECT_EQ(q.uncut_lines, 1);
+  EXPECT_EQ(q.trimmed_edges, 6);
+  EXPECT_TRUE(q.invalid_regions.empty()) << (q.invalid_reasons.empty() ? "" : q.invalid_reasons[0]);
+  EXPECT_EQ(q.charts.size(), 40u);
+  EXPECT_EQ(sides_on_line(s.mesh, q), 0);
 }
 
 // A polar disk: centre, rings of n_around vertices.
