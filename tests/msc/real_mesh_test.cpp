@@ -104,6 +104,28 @@ TEST(RealMeshRouting, RipUpRoutesWalledInCellsOnEight) {
   EXPECT_LE(*std::max_element(inner_uses.begin(), inner_uses.end()), 1);
 }
 
+// modular_universal_joint's creases fade out inside its fillets: at 2000
+// quads every chart is valid once those lines are cut back from their free
+// ends to nodes of the wave (at both ends where both are free, or not cut
+// where no chart side lies between). Cut up to their ends, the charts they
+// end in get those ends as extra corners (3 charts with 6).
+TEST(RealMeshFeatures, LinesFreeAtBothEndsLeaveValidChartsOnTheUniversalJoint) {
+  RealRun r = run_mesh("modular_universal_joint.off", 2000);
+  const QuasiDualComplex& q = r.complex;
+  expect_consistent(r.surface.mesh, q);
+  EXPECT_GT(q.trimmed_free_ends, 0);
+  EXPECT_TRUE(q.invalid_regions.empty()) << q.invalid_regions.size() << " invalid, the first "
+                                         << (q.invalid_reasons.empty() ? "" : q.invalid_reasons[0]);
+  MscOptions keep;
+  keep.trim_free_ends = false;
+  const QuasiDualComplex whole = build_quasi_dual(r.surface, r.fields, r.wave, keep, quiet_context());
+  std::printf("universal joint: %d lines trimmed (%d not cut), %zu charts, %zu invalid; untrimmed %zu invalid\n",
+              q.trimmed_free_ends, q.uncut_lines, q.charts.size(), q.invalid_regions.size(),
+              whole.invalid_regions.size());
+  for (const std::string& reason : whole.invalid_reasons) std::printf("  untrimmed: %s\n", reason.c_str());
+  ASSERT_FALSE(whole.invalid_regions.empty());
+}
+
 // fandisk and eight run in bench_msc: their fields and wave stages are too
 // slow for this label today.
 INSTANTIATE_TEST_SUITE_P(Shared, RealMesh, testing::Values("torus.obj"),
