@@ -169,7 +169,7 @@ struct QuasiDualComplex {
   int annuli_cut = 0;             // annuli cut into two disks by two max-min seams
   int trimmed_free_ends = 0;      // feature lines cut back to a node of the wave
   int trimmed_edges = 0;          // feature edges left uncut by that
-  int uncut_lines = 0;            // lines free at both ends with no chart side between wave nodes
+  int uncut_lines = 0;            // of those, lines not cut at all (no node of the wave to end at)
   int split_sides = 0;            // subdivide_layout: sides split at their middle
   int fanned_regions = 0;         // subdivide_layout: regions fanned from a new node
   std::vector<Separatrix> separatrices;
