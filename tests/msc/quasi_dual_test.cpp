@@ -171,6 +171,16 @@ SquareWithLine square_with_line(double line_end, double line_start = 0.0) {
   return sq;
 }
 
+// Count of chart sides along the line x = 0.4.
+int sides_on_line(const TriMesh& m, const QuasiDualComplex& q) {
+  int on_line = 0;
+  for (const QuasiDualEdge& e : q.edges) {
+    const auto p = m.point(m.vertex_handle(e.vertices[1]));
+    if (e.on_feature && std::abs(p[0] - 0.4) < 1e-9) ++on_line;
+  }
+  return on_line;
+}
+
 // A feature line through the middle of the square: both sides see the same
 // nodes and share the sides along it.
 TEST(QuasiDual, InteriorFeatureLineIsSharedByBothSides) {
@@ -220,12 +230,7 @@ TEST(QuasiDual, AFeatureLineStoppingOffTheGridIsCutBackToANodeOfTheWave) {
   EXPECT_FALSE(tip_is_node(q));
   EXPECT_TRUE(q.invalid_regions.empty()) << (q.invalid_reasons.empty() ? "" : q.invalid_reasons[0]);
   EXPECT_EQ(q.charts.size(), 40u);
-  int on_line = 0;
-  for (const QuasiDualEdge& e : q.edges) {
-    const auto p = s.mesh.point(s.mesh.vertex_handle(e.vertices[1]));
-    if (e.on_feature && std::abs(p[0] - 0.4) < 1e-9) ++on_line;
-  }
-  EXPECT_EQ(on_line, 4);  // y = 0 .. 0.5: four sides of charts along the line
+  EXPECT_EQ(sides_on_line(s.mesh, q), 4);  // y = 0 .. 0.5: four sides of charts along the line
 
   MscOptions keep;
   keep.trim_free_ends = false;
@@ -235,16 +240,6 @@ TEST(QuasiDual, AFeatureLineStoppingOffTheGridIsCutBackToANodeOfTheWave) {
   // line's last node.
   ASSERT_FALSE(uncut.invalid_regions.empty());
   EXPECT_EQ(invalid_reason_kind(uncut.invalid_reasons.front()), "a repeated corner");
-}
-
-// Count of chart sides along the line x = 0.4.
-int sides_on_line(const TriMesh& m, const QuasiDualComplex& q) {
-  int on_line = 0;
-  for (const QuasiDualEdge& e : q.edges) {
-    const auto p = m.point(m.vertex_handle(e.vertices[1]));
-    if (e.on_feature && std::abs(p[0] - 0.4) < 1e-9) ++on_line;
-  }
-  return on_line;
 }
 
 // A line free at both ends, y = 0.1875 .. 0.5625 (each end halfway between
