@@ -16,8 +16,10 @@
 //    that end inside their region are dropped; digons merge into a
 //    neighbour; annuli are cut into two disks from rim to rim; 2m-gons
 //    split into quads by interior max-min diagonals, or at a new node inside
-//    joined to every other corner. Each region is checked (disk, one
-//    boundary loop, 4 distinct corners, 4 whole sides).
+//    joined to every other corner. Nodes that every chart at them has as a
+//    flat corner are dissolved where the charts merge into quads. Each
+//    region is checked (disk, one boundary loop, 4 distinct corners, 4 whole
+//    sides).
 #include <algorithm>
 #include <cmath>
 #include <deque>
@@ -64,6 +66,7 @@ struct FeatureExtrema {
   std::vector<double> value;    // per mesh vertex: F, modified along the cuts
   std::vector<int8_t> node;     // per mesh vertex: +1 max, -1 min on a cut, 0 otherwise
   std::vector<uint8_t> free_end;  // per mesh vertex: one cut edge (a line stops there)
+  std::vector<uint8_t> junction;  // per mesh vertex: a chain ends there (cut valence != 2, or a corner)
   std::vector<Chain> chains;
   int cancelled_1d = 0;
 };
@@ -98,6 +101,7 @@ FeatureExtrema feature_extrema(const TriMesh& mesh, const std::vector<double>& F
   }
   out.free_end.assign(nv, 0);
   for (int v = 0; v < nv; ++v) out.free_end[v] = cut_edges[v].size() == 1;
+  out.junction = junction;
   auto less = [&](int a, int b) { return F[a] != F[b] ? F[a] < F[b] : a < b; };
   auto ring_extreme = [&](int v, bool max) {
     double r = F[v];
@@ -995,6 +999,25 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
     for (int e : diagonals[d].edges) l += edge_length[e];
     return l;
   };
+  // Why a disk-shaped region (shape.reason empty) is no quad chart, or ""
+  // when it is one: 4 distinct corners and 4 sides that are each one whole
+  // quasi-dual edge (their sources in *sides).
+  auto chart_failure = [&](const RegionShape& shape, std::array<std::pair<bool, int>, 4>& sides) -> std::string {
+    const std::vector<int>& corner_pos = shape.corner_pos;
+    if (corner_pos.size() != 4) return std::to_string(corner_pos.size()) + " corners instead of 4";
+    std::array<int, 4> mesh_corner{};
+    for (int k = 0; k < 4; ++k) mesh_corner[k] = s.mesh_vertex[shape.loop[corner_pos[k]].from];
+    for (int a = 0; a < 4; ++a)
+      for (int b = a + 1; b < 4; ++b)
+        if (mesh_corner[a] == mesh_corner[b]) return "corner " + std::to_string(mesh_corner[a]) + " repeats";
+    const int n = static_cast<int>(shape.loop.size());
+    for (int k = 0; k < 4; ++k) {
+      const int p0 = corner_pos[k], p1 = k + 1 < 4 ? corner_pos[k + 1] : corner_pos[0] + n;
+      sides[k] = whole_side(shape.loop, p0, p1);
+      if (sides[k].second < 0) return "side " + std::to_string(k) + " is not one whole quasi-dual edge";
+    }
+    return "";
+  };
 
   // Whether a node (a cut vertex) is a maximum: an extremum of the wave, or
   // a node of a feature line.
@@ -1703,6 +1726,127 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
     }
   }
 
+  // 6f. Flat nodes (MscOptions::dissolve_flat_nodes): a line node that no
+  // diagonal leaves goes with a neighbour along the line, an inner node with
+  // its two diagonals. Each change is checked on the regions it merges and
+  // undone if one is no chart.
+  if (options.dissolve_flat_nodes) {
+    std::vector<std::vector<int>> copies(nv);  // cut vertices per mesh vertex
+    for (int v = 0; v < ns; ++v) copies[s.mesh_vertex[v]].push_back(v);
+    std::vector<std::vector<int>> diagonals_at(ns);
+    for (size_t d = 0; d < diagonals.size(); ++d)
+      if (!diagonals[d].vertices.empty())
+        for (int v : {diagonals[d].vertices.front(), diagonals[d].vertices.back()})
+          diagonals_at[v].push_back(static_cast<int>(d));
+    // A node in the middle of a line: every copy a node on the cut, one
+    // copy per side.
+    auto line_node = [&](int mv) {
+      if (fx.junction[mv]) return false;
+      for (int c : copies[mv])
+        if (!s.on_boundary[c] || !is_node[c]) return false;
+      return !copies[mv].empty();
+    };
+    auto live_diagonals = [&](int c) {
+      return std::count_if(diagonals_at[c].begin(), diagonals_at[c].end(),
+                           [&](int d) { return !diagonals[d].vertices.empty(); });
+    };
+    auto diagonal_count = [&](int mv, long count) {
+      for (int c : copies[mv])
+        if (live_diagonals(c) != count) return false;
+      return true;
+    };
+    std::vector<int> candidates;
+    for (int mv = 0; mv < nv; ++mv) {
+      if (copies[mv].empty()) continue;
+      const int c = copies[mv][0];
+      if (line_node(mv) ? diagonal_count(mv, 0)
+                        : copies[mv].size() == 1 && !s.on_boundary[c] && is_node[c] && live_diagonals(c) == 2)
+        candidates.push_back(mv);
+    }
+    std::vector<uint8_t> touched(nv, 0);
+    int line_pairs = 0, inner_nodes = 0;
+    for (int mv : candidates) {
+      if (touched[mv] || !diagonal_count(mv, s.on_boundary[copies[mv][0]] ? 0 : 2)) continue;
+      ctx.check_cancelled();
+      std::vector<int> removed{mv};  // mesh vertices that stop being nodes
+      std::vector<int> kept;         // their neighbours along the line
+      if (s.on_boundary[copies[mv][0]]) {
+        // The neighbour along the line nearest to it that one diagonal
+        // leaves on every side and that is the other kind of extremum.
+        const int c0 = copies[mv][0];
+        int partner = -1;
+        double best = std::numeric_limits<double>::infinity();
+        std::vector<int> ends;
+        for (const BoundarySegment& seg : segments) {
+          const int a = seg.vertices.front(), b = seg.vertices.back();
+          if (a != c0 && b != c0) continue;
+          const int other = s.mesh_vertex[a == c0 ? b : a];
+          ends.push_back(other);
+          if (other == mv || touched[other] || !line_node(other) || !diagonal_count(other, 1) ||
+              copies[other].size() != copies[mv].size() || is_maximum_node(copies[other][0]) == is_maximum_node(c0))
+            continue;
+          double length = 0;
+          for (int e : seg.edges) length += edge_length[e];
+          if (length < best) best = length, partner = other;
+        }
+        if (partner < 0) continue;
+        removed.push_back(partner);
+        kept = ends;
+      }
+      // Apply, then check every region the dropped diagonals bordered.
+      std::vector<std::pair<CutPath, int>> dropped;  // (path, cell)
+      for (int r : removed)
+        for (int c : copies[r]) {
+          is_node[c] = 0;
+          for (int d : diagonals_at[c]) {
+            if (diagonals[d].vertices.empty()) continue;
+            dropped.push_back({diagonals[d], cell_of_diagonal[d]});
+            rip_up(d);
+          }
+        }
+      trace_segments();
+      const std::vector<std::vector<int>> comps = face_components();
+      std::vector<int> comp_of_face(nf, -1);
+      for (size_t ci = 0; ci < comps.size(); ++ci)
+        for (int f : comps[ci]) comp_of_face[f] = static_cast<int>(ci);
+      bool valid = !dropped.empty();
+      std::set<int> checked;
+      for (const auto& [path, cell] : dropped)
+        for (int f : s.edge_faces[path.edges[0]]) {
+          if (f < 0 || !checked.insert(comp_of_face[f]).second) continue;
+          const RegionShape shape = region_shape(comps[comp_of_face[f]]);
+          std::array<std::pair<bool, int>, 4> sides{};
+          valid = valid && shape.reason.empty() && chart_failure(shape, sides).empty();
+        }
+      if (valid) {
+        ++(removed.size() == 2 ? line_pairs : inner_nodes);
+        for (int r : removed) touched[r] = 1;
+        for (int k : kept) touched[k] = 1;
+        continue;
+      }
+      for (int r : removed)
+        for (int c : copies[r]) is_node[c] = 1;
+      for (auto& [path, cell] : dropped) {
+        const int front = path.vertices.front(), back = path.vertices.back();
+        const int id = add_diagonal(path, cell);
+        if (cell >= 0) cells[cell].diagonal = id;
+        for (int v : {front, back}) {
+          auto& at = diagonals_at[v];
+          at.erase(std::remove_if(at.begin(), at.end(), [&](int d) { return diagonals[d].vertices.empty(); }),
+                   at.end());
+          at.push_back(id);
+        }
+      }
+      trace_segments();
+    }
+    out.dissolved_line_nodes = 2 * line_pairs;
+    out.dissolved_inner_nodes = inner_nodes;
+    if (line_pairs + inner_nodes > 0)
+      ctx.log().info("msc: {} flat nodes dissolved ({} pairs along lines, {} inside between two diagonals), of {} "
+                     "found",
+                     line_pairs + inner_nodes, line_pairs, inner_nodes, candidates.size());
+  }
+
   const std::vector<std::vector<int>> components = face_components();
   std::vector<int> node_of_mesh_vertex(nv, -1);
   auto node_id = [&](int cut_vertex) {
@@ -1754,32 +1898,11 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
     std::string reason = shape.reason;
     const std::vector<Halfedge>& border = shape.loop;
     const std::vector<int>& corner_pos = shape.corner_pos;
-    if (reason.empty() && corner_pos.size() != 4)
-      reason = std::to_string(corner_pos.size()) + " corners instead of 4";
+    std::array<std::pair<bool, int>, 4> side_source{};  // (diagonal?, diagonal or segment id)
+    if (reason.empty()) reason = chart_failure(shape, side_source);
     Chart chart;
     std::array<int, 4> corner_cut{};
-    if (reason.empty()) {
-      std::array<int, 4> mesh_corner{};
-      for (int k = 0; k < 4; ++k) {
-        corner_cut[k] = border[corner_pos[k]].from;
-        mesh_corner[k] = s.mesh_vertex[corner_cut[k]];
-      }
-      for (int a = 0; a < 4 && reason.empty(); ++a)
-        for (int b = a + 1; b < 4; ++b)
-          if (mesh_corner[a] == mesh_corner[b]) reason = "corner " + std::to_string(mesh_corner[a]) + " repeats";
-    }
-    std::array<std::pair<bool, int>, 4> side_source{};  // (diagonal?, diagonal or segment id)
-    if (reason.empty()) {
-      const int n = static_cast<int>(border.size());
-      for (int k = 0; k < 4 && reason.empty(); ++k) {
-        const int p0 = corner_pos[k], p1 = k + 1 < 4 ? corner_pos[k + 1] : corner_pos[0] + n;
-        side_source[k] = whole_side(border, p0, p1);
-        if (side_source[k].second < 0) {
-          reason = "side " + std::to_string(k) + " is not one whole quasi-dual edge";
-          break;
-        }
-      }
-    }
+    for (int k = 0; k < 4 && reason.empty(); ++k) corner_cut[k] = border[corner_pos[k]].from;
     if (reason.empty()) {
       for (int k = 0; k < 4; ++k) chart.corners[k] = node_id(corner_cut[k]);
       for (int k = 0; k < 4; ++k) {

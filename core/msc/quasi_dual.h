@@ -71,6 +71,17 @@ struct MscOptions {
   // A region that is an annulus (a tube thinner than the charts round a
   // hole or a handle) is cut into two disks by two seams from rim to rim.
   bool cut_annuli = true;
+  // A node that no diagonal leaves, in the middle of a feature line or an
+  // open boundary, is a 180-degree corner of the chart on each side: the
+  // wave has a 1D extremum there that its grid lines do not cross (a
+  // compressed stretch of the line). So is an inner node between only two
+  // diagonals (two charts sharing two sides). The quads at such a corner
+  // have a flat angle, which no smoothing opens. With this on, the line node
+  // stops being a node together with its nearest neighbour along the line
+  // of the other kind that one diagonal leaves on each side (dropped), and
+  // the inner node with its two diagonals: the two charts on each side merge
+  // into one. A change after which a merged region is no chart is undone.
+  bool dissolve_flat_nodes = true;
   // The last resort when charts stay invalid (the pipeline asks for it after
   // its repair rounds): the sides of every disk that is no chart, and a few
   // more for parity, split at their middle, and the regions with more than
@@ -170,6 +181,8 @@ struct QuasiDualComplex {
   int trimmed_free_ends = 0;      // feature lines cut back to a node of the wave
   int trimmed_edges = 0;          // feature edges left uncut by that
   int uncut_lines = 0;            // of those, lines not cut at all (no node of the wave to end at)
+  int dissolved_line_nodes = 0;   // flat nodes on lines, and their partners, no longer nodes
+  int dissolved_inner_nodes = 0;  // inner nodes between two diagonals, no longer nodes
   int split_sides = 0;            // subdivide_layout: sides split at their middle
   int fanned_regions = 0;         // subdivide_layout: regions fanned from a new node
   std::vector<Separatrix> separatrices;

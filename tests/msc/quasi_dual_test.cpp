@@ -316,7 +316,11 @@ TEST(QuasiDual, MonkeySaddleSplitsIntoTwoQuads) {
   EXPECT_EQ(pl.boundary_maxima, 3);
   EXPECT_EQ(pl.doubled_morse_sum(), 2);  // the double of a disk is a sphere
 
-  QuasiDualComplex q = build_quasi_dual(s, fr, w, MscOptions{}, quiet_context());
+  // The four boundary nodes no diagonal leaves are flat: kept, so that the
+  // split is what is seen.
+  MscOptions options;
+  options.dissolve_flat_nodes = false;
+  QuasiDualComplex q = build_quasi_dual(s, fr, w, options, quiet_context());
   expect_consistent(s.mesh, q);
   EXPECT_EQ(q.saddles, 2);
   EXPECT_EQ(q.charts.size(), 2u);
@@ -339,6 +343,7 @@ TEST(QuasiDual, DigonBetweenTwoDiagonalsIsMerged) {
   Surface s = surface_as_is(r.torus.mesh);
   MscOptions options;
   options.persistence = 0;
+  options.dissolve_flat_nodes = false;  // the random waves leave inner nodes between two diagonals
   const QuasiDualComplex q = build_quasi_dual(s, FieldResult{}, w, options, quiet_context());
   EXPECT_EQ(q.merged_digons, 1);
   EXPECT_TRUE(q.invalid_regions.empty()) << q.invalid_reasons[0];
@@ -358,6 +363,7 @@ TEST(QuasiDual, HexagonWithoutDiagonalSplitsAtANewNode) {
   Surface s = surface_as_is(r.torus.mesh);
   MscOptions options;
   options.persistence = 0;
+  options.dissolve_flat_nodes = false;  // the random waves leave inner nodes between two diagonals
   const QuasiDualComplex q = build_quasi_dual(s, FieldResult{}, w, options, quiet_context());
   EXPECT_EQ(q.center_splits, 1);
   EXPECT_TRUE(q.invalid_regions.empty()) << q.invalid_reasons[0];
@@ -432,6 +438,7 @@ TEST(QuasiDual, ADiagonalEndingInsideItsRegionIsDropped) {
   Surface s = surface_as_is(r.torus.mesh);
   MscOptions options;
   options.persistence = 0;
+  options.dissolve_flat_nodes = false;  // the random waves leave inner nodes between two diagonals
   const QuasiDualComplex q = build_quasi_dual(s, FieldResult{}, r.wave, options, quiet_context());
   EXPECT_EQ(q.dropped_slits, 1);
   EXPECT_TRUE(q.invalid_regions.empty()) << q.invalid_reasons[0];

@@ -128,6 +128,46 @@ TEST(RealMeshFeatures, LinesFreeAtBothEndsLeaveValidChartsOnTheUniversalJoint) {
 
 // fandisk and eight run in bench_msc: their fields and wave stages are too
 // slow for this label today.
+// Nodes every chart at which has a flat corner: a node in the middle of a
+// feature line (two feature edges, no corner) with no quasi-dual edge but
+// the line's two, or an inner node with two edges.
+int flat_nodes(const RealRun& r, const QuasiDualComplex& q) {
+  const TriMesh& m = r.surface.mesh;
+  const auto& feat = r.fields.features;
+  std::vector<int> degree(q.nodes.size(), 0);
+  for (const QuasiDualEdge& e : q.edges) ++degree[e.from], ++degree[e.to];
+  int flat = 0;
+  for (size_t n = 0; n < q.nodes.size(); ++n) {
+    const auto v = m.vertex_handle(q.nodes[n].vertex);
+    int feature_edges = 0;
+    for (auto e : m.ve_range(v)) feature_edges += m.is_boundary(e) || feat.edge_is_feature[e.idx()];
+    const bool corner = feat.vertex_is_corner[v.idx()];
+    flat += degree[n] == 2 && (feature_edges == 0 || (feature_edges == 2 && !corner));
+  }
+  return flat;
+}
+
+TEST(RealMeshFeatures, FlatNodesAreDissolvedOnFandisk) {
+  RealRun r = run_mesh("fandisk.off", 2000);
+  const QuasiDualComplex& q = r.complex;
+  expect_consistent(r.surface.mesh, q);
+  MscOptions keep;
+  keep.dissolve_flat_nodes = false;
+  const QuasiDualComplex kept = build_quasi_dual(r.surface, r.fields, r.wave, keep, quiet_context());
+  const int before = flat_nodes(r, kept), after = flat_nodes(r, q);
+  std::printf("fandisk: %d flat nodes kept, %d left after dissolving %d on lines and %d inside; %zu -> %zu charts, "
+              "%zu -> %zu invalid\n",
+              before, after, q.dissolved_line_nodes, q.dissolved_inner_nodes, kept.charts.size(), q.charts.size(),
+              kept.invalid_regions.size(), q.invalid_regions.size());
+  ASSERT_GT(before, 0);
+  EXPECT_GT(q.dissolved_line_nodes + q.dissolved_inner_nodes, 0);
+  // A dissolved line pair takes one flat node and its partner away, an inner node itself.
+  EXPECT_EQ(after, before - q.dissolved_line_nodes / 2 - q.dissolved_inner_nodes);
+  // Each line pair merges two charts into one on each side of the line, each inner node two into one.
+  EXPECT_LT(q.charts.size(), kept.charts.size());
+  EXPECT_LE(q.invalid_regions.size(), kept.invalid_regions.size());
+}
+
 INSTANTIATE_TEST_SUITE_P(Shared, RealMesh, testing::Values("torus.obj"),
                          [](const testing::TestParamInfo<const char*>& info) {
                            std::string n = info.param;
