@@ -1750,48 +1750,48 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
       return std::count_if(diagonals_at[c].begin(), diagonals_at[c].end(),
                            [&](int d) { return !diagonals[d].vertices.empty(); });
     };
-    auto diagonal_count = [&](int mv, long count) {
-      for (int c : copies[mv])
-        if (live_diagonals(c) != count) return false;
-      return true;
+    // A line node flat on some side, or an inner node between two diagonals.
+    auto flat = [&](int mv) {
+      if (line_node(mv))
+        return std::any_of(copies[mv].begin(), copies[mv].end(), [&](int c) { return live_diagonals(c) == 0; });
+      const int c = copies[mv][0];
+      return copies[mv].size() == 1 && !s.on_boundary[c] && is_node[c] && live_diagonals(c) == 2;
     };
     std::vector<int> candidates;
-    for (int mv = 0; mv < nv; ++mv) {
-      if (copies[mv].empty()) continue;
-      const int c = copies[mv][0];
-      if (line_node(mv) ? diagonal_count(mv, 0)
-                        : copies[mv].size() == 1 && !s.on_boundary[c] && is_node[c] && live_diagonals(c) == 2)
-        candidates.push_back(mv);
-    }
+    for (int mv = 0; mv < nv; ++mv)
+      if (!copies[mv].empty() && flat(mv)) candidates.push_back(mv);
     std::vector<uint8_t> touched(nv, 0);
     int line_pairs = 0, inner_nodes = 0;
     for (int mv : candidates) {
-      if (touched[mv] || !diagonal_count(mv, s.on_boundary[copies[mv][0]] ? 0 : 2)) continue;
+      if (touched[mv] || !flat(mv)) continue;
       ctx.check_cancelled();
       std::vector<int> removed{mv};  // mesh vertices that stop being nodes
       std::vector<int> kept;         // their neighbours along the line
-      if (s.on_boundary[copies[mv][0]]) {
-        // The neighbour along the line nearest to it that one diagonal
-        // leaves on every side and that is the other kind of extremum.
-        const int c0 = copies[mv][0];
-        int partner = -1;
-        double best = std::numeric_limits<double>::infinity();
-        std::vector<int> ends;
+      if (line_node(mv)) {
+        // The neighbour along the line nearest to it, the other kind of
+        // extremum, such that on every side one diagonal leaves the two:
+        // dropped, it merges the two charts at them on that side into one.
+        std::map<int, std::pair<int, double>> sides_to;  // neighbour -> (sides that pass, length)
         for (const BoundarySegment& seg : segments) {
           const int a = seg.vertices.front(), b = seg.vertices.back();
-          if (a != c0 && b != c0) continue;
-          const int other = s.mesh_vertex[a == c0 ? b : a];
-          ends.push_back(other);
-          if (other == mv || touched[other] || !line_node(other) || !diagonal_count(other, 1) ||
-              copies[other].size() != copies[mv].size() || is_maximum_node(copies[other][0]) == is_maximum_node(c0))
-            continue;
-          double length = 0;
+          const bool from_a = s.mesh_vertex[a] == mv;
+          if (!from_a && s.mesh_vertex[b] != mv) continue;
+          const int other = s.mesh_vertex[from_a ? b : a];
+          kept.push_back(other);
+          auto& [passing, length] = sides_to[other];
+          passing += live_diagonals(a) + live_diagonals(b) == 1;
+          length = 0;
           for (int e : seg.edges) length += edge_length[e];
-          if (length < best) best = length, partner = other;
         }
+        int partner = -1;
+        double best = std::numeric_limits<double>::infinity();
+        for (const auto& [other, passed] : sides_to)
+          if (other != mv && !touched[other] && line_node(other) && copies[other].size() == copies[mv].size() &&
+              passed.first == static_cast<int>(copies[mv].size()) &&
+              is_maximum_node(copies[other][0]) != is_maximum_node(copies[mv][0]) && passed.second < best)
+            best = passed.second, partner = other;
         if (partner < 0) continue;
         removed.push_back(partner);
-        kept = ends;
       }
       // Apply, then check every region the dropped diagonals bordered.
       std::vector<std::pair<CutPath, int>> dropped;  // (path, cell)

@@ -71,16 +71,17 @@ struct MscOptions {
   // A region that is an annulus (a tube thinner than the charts round a
   // hole or a handle) is cut into two disks by two seams from rim to rim.
   bool cut_annuli = true;
-  // A node that no diagonal leaves, in the middle of a feature line or an
-  // open boundary, is a 180-degree corner of the chart on each side: the
-  // wave has a 1D extremum there that its grid lines do not cross (a
+  // A node in the middle of a feature line or an open boundary that no
+  // diagonal leaves on one side is a 180-degree corner of the chart there:
+  // the wave has a 1D extremum that its grid lines do not cross (a
   // compressed stretch of the line). So is an inner node between only two
   // diagonals (two charts sharing two sides). The quads at such a corner
   // have a flat angle, which no smoothing opens. With this on, the line node
   // stops being a node together with its nearest neighbour along the line
-  // of the other kind that one diagonal leaves on each side (dropped), and
-  // the inner node with its two diagonals: the two charts on each side merge
-  // into one. A change after which a merged region is no chart is undone.
+  // of the other kind such that one diagonal leaves the two on each side
+  // (dropped, it merges the two charts at them there into one), and the
+  // inner node with its two diagonals. A change after which a merged region
+  // is no chart is undone.
   bool dissolve_flat_nodes = true;
   // The last resort when charts stay invalid (the pipeline asks for it after
   // its repair rounds): the sides of every disk that is no chart, and a few

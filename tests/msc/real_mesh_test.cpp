@@ -128,22 +128,24 @@ TEST(RealMeshFeatures, LinesFreeAtBothEndsLeaveValidChartsOnTheUniversalJoint) {
 
 // fandisk and eight run in bench_msc: their fields and wave stages are too
 // slow for this label today.
-// Nodes every chart at which has a flat corner: a node in the middle of a
-// feature line (two feature edges, no corner) with no quasi-dual edge but
-// the line's two, or an inner node with two edges.
-int flat_nodes(const RealRun& r, const QuasiDualComplex& q) {
+// Chart corners that are flat: at a node in the middle of a feature line
+// (two feature edges, no corner), both of the chart's sides there run along
+// the line; at an inner node, two edges meet there.
+int flat_corners(const RealRun& r, const QuasiDualComplex& q) {
   const TriMesh& m = r.surface.mesh;
   const auto& feat = r.fields.features;
   std::vector<int> degree(q.nodes.size(), 0);
   for (const QuasiDualEdge& e : q.edges) ++degree[e.from], ++degree[e.to];
   int flat = 0;
-  for (size_t n = 0; n < q.nodes.size(); ++n) {
-    const auto v = m.vertex_handle(q.nodes[n].vertex);
-    int feature_edges = 0;
-    for (auto e : m.ve_range(v)) feature_edges += m.is_boundary(e) || feat.edge_is_feature[e.idx()];
-    const bool corner = feat.vertex_is_corner[v.idx()];
-    flat += degree[n] == 2 && (feature_edges == 0 || (feature_edges == 2 && !corner));
-  }
+  for (const Chart& c : q.charts)
+    for (int k = 0; k < 4; ++k) {
+      const auto v = m.vertex_handle(q.nodes[c.corners[k]].vertex);
+      int feature_edges = 0;
+      for (auto e : m.ve_range(v)) feature_edges += m.is_boundary(e) || feat.edge_is_feature[e.idx()];
+      const bool along_line = q.edges[c.sides[k]].on_feature && q.edges[c.sides[(k + 3) % 4]].on_feature;
+      if (feature_edges == 0) flat += degree[c.corners[k]] == 2;
+      else if (feature_edges == 2 && !feat.vertex_is_corner[v.idx()]) flat += along_line;
+    }
   return flat;
 }
 
@@ -154,17 +156,17 @@ TEST(RealMeshFeatures, FlatNodesAreDissolvedOnFandisk) {
   MscOptions keep;
   keep.dissolve_flat_nodes = false;
   const QuasiDualComplex kept = build_quasi_dual(r.surface, r.fields, r.wave, keep, quiet_context());
-  const int before = flat_nodes(r, kept), after = flat_nodes(r, q);
-  std::printf("fandisk: %d flat nodes kept, %d left after dissolving %d on lines and %d inside; %zu -> %zu charts, "
+  const int before = flat_corners(r, kept), after = flat_corners(r, q);
+  std::printf("fandisk: %d flat chart corners kept, %d left after dissolving %d nodes on lines and %d inside; "
+              "%zu -> %zu charts, "
               "%zu -> %zu invalid\n",
               before, after, q.dissolved_line_nodes, q.dissolved_inner_nodes, kept.charts.size(), q.charts.size(),
               kept.invalid_regions.size(), q.invalid_regions.size());
   ASSERT_GT(before, 0);
   EXPECT_GT(q.dissolved_line_nodes + q.dissolved_inner_nodes, 0);
-  // A dissolved line pair takes one flat node and its partner away, an inner node itself.
-  EXPECT_EQ(after, before - q.dissolved_line_nodes / 2 - q.dissolved_inner_nodes);
+  EXPECT_LT(after, before);
   // Each line pair merges two charts into one on each side of the line, each inner node two into one.
-  EXPECT_LT(q.charts.size(), kept.charts.size());
+  EXPECT_EQ(q.charts.size(), kept.charts.size() - q.dissolved_line_nodes - q.dissolved_inner_nodes);
   EXPECT_LE(q.invalid_regions.size(), kept.invalid_regions.size());
 }
 
