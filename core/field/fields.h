@@ -125,21 +125,26 @@ struct FieldOptions {
   // number of chart sides along it (a closed line, or one from a corner back
   // to itself, an even number), or the wave compresses between them. The
   // size field's largest mismatch is always measured. With the fit, each
-  // such line's sizes along it are scaled to the nearest whole count (the
-  // smaller change within max_spacing_stretch of growth and
-  // max_spacing_shrink of shrinking; others are left alone) through rows of
+  // such line's sizes along it are scaled to the nearest whole count of the
+  // parity its corners' signs give it (chart_side_parities: lines round a
+  // cycle of corners must agree), if that is within max_spacing_stretch of
+  // growth and max_spacing_shrink of shrinking (others are left alone), through rows of
   // weight spacing_weight (times the system's diagonal there), and the
   // fields are solved again. Off by default (RemeshOptions::
-  // fit_corner_spacing turns it on). With WaveOptions::corner_norm_weight
-  // 30, at 2000 quads: fandisk from 54 % to 67 % of the quad corners within
-  // 90 +- 10 degrees and from 10 to 4 inverted quads; block from 7 regions
-  // left invalid to 1; but casting, which gives a mesh without them, fails
-  // with 1 region that is no disk, and modular_universal_joint leaves 7
-  // instead of 5 (both fail).
+  // fit_corner_spacing turns it on). At 2000 quads, fandisk with it: 2038
+  // quads, 5 inverted (9 without), 69 % of the quad corners within 90 +- 10
+  // degrees (54 %), 40 singularities (47), and the wave's corner parity
+  // violated on 4 of 33 lines (16); but casting and the Chassis part end
+  // with exit 70, and modular_universal_joint has 19 inverted quads (8).
   bool fit_corner_spacing = false;
   double spacing_weight = 1.0;
   double max_spacing_stretch = 2.5;
   double max_spacing_shrink = 2.5;
+  // Without user sizes, the fit is made again with the density shift
+  // corrected by the chart count's excess, at most this many times, until
+  // the count is within this log ratio of the targets'.
+  int spacing_count_rounds = 2;
+  double spacing_count_tolerance = 0.02;
 };
 
 // Sets options.target_mu/target_eta from constraints.targets (size, size_xy

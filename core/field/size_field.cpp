@@ -1,8 +1,11 @@
 #include "core/field/size_field.h"
 
-#include <chrono>
+#include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
+#include <map>
+#include <numeric>
 
 #include "core/common/errors.h"
 #include "core/field/frames.h"
@@ -279,19 +282,23 @@ SizeField optimize_size_field(const TriMesh& m, const EdgeFrames& fr, const Size
   // ask wherever the sizes vary. Without user sizes, shift both logs by one
   // constant (the curl is unchanged) so the chart density integrates to
   // area / (target_mu target_eta).
-  double shift = 0;
-  if (opt.normalize_chart_density && prob.sizes.empty()) {
+  // The chart count of a size field over the targets' (the integral of
+  // 1/(mu eta) over area / (target_mu target_eta)); 0 if it is not finite.
+  auto chart_count_ratio = [&](const SizeField& f) {
     double density = 0, area = 0;
-    for (auto f : m.faces()) {
-      const double a = face_area(m, f) / 3;
-      for (auto e : m.fe_range(f)) {
-        density += a * std::exp(-sf.log_mu[e.idx()] - sf.log_eta[e.idx()]);
+    for (auto fh : m.faces()) {
+      const double a = face_area(m, fh) / 3;
+      for (auto e : m.fe_range(fh)) {
+        density += a * std::exp(-f.log_mu[e.idx()] - f.log_eta[e.idx()]);
         area += a;
       }
     }
-    if (density > 0 && area > 0 && std::isfinite(density))
-      shift = 0.5 * std::log(density * opt.target_mu * opt.target_eta / area);
-  }
+    const double r = density * opt.target_mu * opt.target_eta / area;
+    return density > 0 && area > 0 && std::isfinite(r) ? r : 0.0;
+  };
+  const bool normalize = opt.normalize_chart_density && prob.sizes.empty();
+  double shift = 0;
+  if (normalize && chart_count_ratio(sf) > 0) shift = 0.5 * std::log(chart_count_ratio(sf));
   shift_logs(sf, shift);
 
   // Corner spacing (FieldOptions::fit_corner_spacing): per line the chart
@@ -322,33 +329,43 @@ SizeField optimize_size_field(const TriMesh& m, const EdgeFrames& fr, const Size
   const double mismatch_before = largest_mismatch(sf);
   int fitted = 0;
   if (opt.fit_corner_spacing) {
-    for (const PhaseChain& c : prob.phase_chains) {
-      const double p = sides_held(sf, c);
-      // Fewer sides stretch the sizes along the line, more shrink them; a
-      // shrink costs refinement (its square in vertices), so it has its own
-      // limit. The smaller change of the two allowed wins.
-      const double step = c.closed ? 2 : 1;
-      const double down = std::floor(p / step) * step, up = down + step;
-      const double stretch_down = down > 0 ? p / down : HUGE_VAL, shrink_up = up / p;
-      const bool down_ok = stretch_down <= opt.max_spacing_stretch;
-      const bool up_ok = shrink_up <= opt.max_spacing_shrink;
-      if (!(p > 0) || (!down_ok && !up_ok)) continue;
-      const double stretch = down_ok && (!up_ok || stretch_down <= shrink_up) ? stretch_down : 1 / shrink_up;
-      ++fitted;
-      for (int e : c.edges) {
-        const int slot = along_slot(e);
-        // In the unshifted logs of the solve; the shift is applied again after.
-        const double now = (slot == 0 ? sf.log_mu : sf.log_eta)[e] - shift;
-        // The curl rows stiffen as 1/h^2: the weight is relative to the
-        // system's diagonal at the edge's ends.
-        const double diag = 0.5 * (normal.coeff(edge_col(e, slot, 0), edge_col(e, slot, 0)) +
-                                   normal.coeff(edge_col(e, slot, 1), edge_col(e, slot, 1)));
-        spacing_targets.push_back({e, slot, now + std::log(stretch), opt.spacing_weight * diag});
+    const Eigen::VectorXd x_free = x, atb_free = atb;
+    const auto normal_free = normal;
+    for (int round = 0;; ++round) {
+      spacing_targets.clear();
+      fitted = 0;
+      std::vector<double> held;
+      for (const PhaseChain& c : prob.phase_chains) held.push_back(sides_held(sf, c));
+      const std::vector<int> parity = chart_side_parities(prob.phase_chains, held);
+      for (size_t l = 0; l < prob.phase_chains.size(); ++l) {
+        const PhaseChain& c = prob.phase_chains[l];
+        const double p = held[l];
+        // Fewer sides stretch the sizes along the line, more shrink them; a
+        // shrink costs refinement (its square in vertices), so it has its
+        // own limit.
+        if (!(p > 0)) continue;
+        const double stretch = p / nearest_sides_of_parity(p, parity[l]);
+        if (stretch >= 1 ? stretch > opt.max_spacing_stretch : 1 / stretch > opt.max_spacing_shrink) continue;
+        ++fitted;
+        for (int e : c.edges) {
+          const int slot = along_slot(e);
+          // In the unshifted logs of the solve; the shift is applied again after.
+          const double now = (slot == 0 ? sf.log_mu : sf.log_eta)[e] - shift;
+          // The curl rows stiffen as 1/h^2: the weight is relative to the
+          // system's diagonal at the edge's ends.
+          const double diag = 0.5 * (normal_free.coeff(edge_col(e, slot, 0), edge_col(e, slot, 0)) +
+                                     normal_free.coeff(edge_col(e, slot, 1), edge_col(e, slot, 1)));
+          spacing_targets.push_back({e, slot, now + std::log(stretch), opt.spacing_weight * diag});
+        }
       }
-    }
-    if (!spacing_targets.empty()) {
-      // Rows on slots the prior already couples: the pattern, and with it the
-      // analysis, stays.
+      if (spacing_targets.empty()) {
+        x = x_free;
+        break;
+      }
+      // Rows on slots the prior already couples: the pattern, and with it
+      // the analysis, stays.
+      normal = normal_free;
+      atb = atb_free;
       for (const EdgeLogTarget& t : spacing_targets) {
         const int cols[2] = {edge_col(t.edge, t.slot, 0), edge_col(t.edge, t.slot, 1)};
         for (int i = 0; i < 2; ++i) {
@@ -360,9 +377,19 @@ SizeField optimize_size_field(const TriMesh& m, const EdgeFrames& fr, const Size
       solver.factorize(normal, "size field (corner spacing)");
       x = solver.solve(atb);
       if (!x.allFinite()) throw NumericalFailure("fields: the size-field solve produced non-finite values");
-      // The spacing rows now fix the level of the logs; the density shift
-      // stays the first solve's, which their targets include.
+      // The spacing rows now fix the level of the logs, and their targets
+      // include the density shift.
       sf = edge_sizes(x);
+      shift_logs(sf, shift);
+      // Whole counts shrink lines more often than they stretch them (k and
+      // k + 1 part at their geometric mean), and the sizes round the lines
+      // follow: the chart count grows. Without user sizes, the shift is
+      // corrected by the count's excess and the fit made again.
+      if (!normalize || round >= opt.spacing_count_rounds) break;
+      const double excess = chart_count_ratio(sf);
+      if (!(excess > 0) || std::abs(std::log(excess)) < opt.spacing_count_tolerance) break;
+      shift += 0.5 * std::log(excess);
+      sf = edge_sizes(x_free);
       shift_logs(sf, shift);
     }
   }
@@ -386,6 +413,57 @@ SizeField optimize_size_field(const TriMesh& m, const EdgeFrames& fr, const Size
   return sf;
 }
 
+double nearest_sides_of_parity(double held, int parity) {
+  return parity ? std::max(1.0, 2 * std::round((held - 1) / 2) + 1) : std::max(2.0, 2 * std::round(held / 2));
+}
+
+std::vector<int> chart_side_parities(const std::vector<PhaseChain>& lines, const std::vector<double>& held) {
+  const int n = static_cast<int>(lines.size());
+  std::vector<int> parity(n, 0);
+  auto cost = [&](int l, int par) { return std::abs(std::log(held[l] / nearest_sides_of_parity(held[l], par))); };
+  // Corners as union-find nodes with the parity of their sign to the root's.
+  std::map<int, int> index;
+  std::vector<int> open;
+  for (int l = 0; l < n; ++l)
+    if (!lines[l].closed && lines[l].first != lines[l].last && held[l] > 0) {
+      open.push_back(l);
+      for (int v : {lines[l].first, lines[l].last}) index.emplace(v, static_cast<int>(index.size()));
+    }
+  const int nc = static_cast<int>(index.size());
+  std::vector<int> parent(nc), rel(nc, 0);
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](int x, int& par) {
+    par = 0;
+    while (parent[x] != x) par ^= rel[x], x = parent[x];
+    return x;
+  };
+  std::sort(open.begin(), open.end(), [&](int a, int b) {
+    const double da = std::abs(cost(a, 1) - cost(a, 0)), db = std::abs(cost(b, 1) - cost(b, 0));
+    return da != db ? da > db : a < b;
+  });
+  for (int l : open) {
+    int pa = 0, pb = 0;
+    const int ra = find(index[lines[l].first], pa), rb = find(index[lines[l].last], pb);
+    if (ra != rb) parent[rb] = ra, rel[rb] = pa ^ pb ^ (cost(l, 1) < cost(l, 0) ? 1 : 0);
+  }
+  std::vector<int> sign(nc);
+  for (int c = 0; c < nc; ++c) find(c, sign[c]);
+  std::vector<std::vector<int>> lines_at(nc);
+  for (int l : open)
+    for (int v : {lines[l].first, lines[l].last}) lines_at[index[v]].push_back(l);
+  auto line_parity = [&](int l) { return sign[index[lines[l].first]] ^ sign[index[lines[l].last]]; };
+  for (bool improved = true; improved;) {
+    improved = false;
+    for (int c = 0; c < nc; ++c) {
+      double change = 0;
+      for (int l : lines_at[c]) change += cost(l, line_parity(l) ^ 1) - cost(l, line_parity(l));
+      if (change < -1e-12) sign[c] ^= 1, improved = true;
+    }
+  }
+  for (int l : open) parity[l] = line_parity(l);
+  return parity;
+}
+
 std::vector<PhaseChain> phase_chains(const TriMesh& m, const FeatureSet& fs) {
   std::vector<PhaseChain> out;
   for (const FeaturePolyline& pl : fs.polylines) {
@@ -395,6 +473,8 @@ std::vector<PhaseChain> phase_chains(const TriMesh& m, const FeatureSet& fs) {
     if (!loop && !(fs.vertex_is_corner[v.front()] && fs.vertex_is_corner[v.back()])) continue;
     PhaseChain c;
     c.closed = loop;
+    c.first = v.front();
+    c.last = pl.closed ? v.front() : v.back();
     const size_t n = pl.closed ? v.size() : v.size() - 1;
     for (size_t i = 0; i < n; ++i) {
       auto h = m.find_halfedge(TriMesh::VertexHandle(v[i]), TriMesh::VertexHandle(v[(i + 1) % v.size()]));

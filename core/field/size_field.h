@@ -29,7 +29,24 @@ struct EdgeRatioTarget {
 struct PhaseChain {
   std::vector<int> edges;
   bool closed = false;
+  int first = -1, last = -1;  // its end corners (mesh vertices); equal for a closed line
 };
+
+// The parity of the number of chart sides each line should hold (1 odd, 0
+// even), given the sides it holds now. The wave's sign flips once per chart
+// side, so the corners' signs fix every open line's parity: odd between
+// corners of opposite signs. Lines round a cycle of corners must agree,
+// which rounding each to its nearest whole count need not do (a line of 3.3
+// sides beside two of 1.7 whose far ends meet at one corner). The corners'
+// signs are chosen to keep the summed cost |log(held / count)| low, with the
+// count each line then gets the nearest of its parity: lines joined in
+// order of how much their parity matters, then single sign flips while
+// they lower the cost. Closed lines are even.
+std::vector<int> chart_side_parities(const std::vector<PhaseChain>& lines, const std::vector<double>& held);
+
+// The whole count of chart sides nearest `held` with that parity (at least 1
+// odd, 2 even).
+double nearest_sides_of_parity(double held, int parity);
 
 struct SizeProblem {
   std::vector<EdgeLogTarget> sizes;    // user size constraints (eq. 11)

@@ -272,7 +272,9 @@ TEST(SizeField, CornerSpacingMakesEveryLineBetweenCornersHoldWholeChartSides) {
       EXPECT_FALSE(c.closed);
       const double p = chart_sides_held(s.mesh, r, c);
       worst = std::max(worst, std::abs(p - std::round(p)));
-      if (fit) EXPECT_TRUE(std::abs(p - 3) < 0.02 || std::abs(p - 2) < 0.02) << p;
+      if (fit) {
+        EXPECT_TRUE(std::abs(p - 3) < 0.02 || std::abs(p - 2) < 0.02) << p;
+      }
     }
     if (fit) {
       EXPECT_EQ(r.sizes.spacing_fitted_lines, 4);
@@ -281,6 +283,61 @@ TEST(SizeField, CornerSpacingMakesEveryLineBetweenCornersHoldWholeChartSides) {
     } else {
       EXPECT_GT(worst, 0.15);
       EXPECT_EQ(r.sizes.spacing_fitted_lines, 0);
+    }
+  }
+}
+
+// The 1 x 1.2 rectangle without its top right 0.5 x 0.6 corner, in cells
+// of 1/40.
+TriMesh make_l_shape() {
+  const TriMesh grid = make_grid(40, 48, 1.0, 1.2);
+  std::vector<int> index(grid.n_vertices(), -1);
+  std::vector<Eigen::Vector3d> points;
+  std::vector<std::array<int, 3>> triangles;
+  for (auto f : grid.faces()) {
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    for (auto v : grid.fv_range(f)) centroid += to_eigen(grid.point(v)) / 3;
+    if (centroid.x() > 0.5 && centroid.y() > 0.6) continue;
+    std::array<int, 3> tri{};
+    int k = 0;
+    for (auto v : grid.fv_range(f)) {
+      if (index[v.idx()] < 0) index[v.idx()] = static_cast<int>(points.size()), points.push_back(to_eigen(grid.point(v)));
+      tri[k++] = index[v.idx()];
+    }
+    triangles.push_back(tri);
+  }
+  return mesh_from_triangles(points, triangles);
+}
+
+TEST(SizeField, CornerSpacingKeepsTheLinesRoundACycleOfCornersInAgreement) {
+  // The L at charts of 0.3: its horizontal lines hold 3.33 (the bottom),
+  // 1.67 and 1.67 chart sides, its vertical ones 4, 2 and 2. Each rounded to
+  // its nearest whole count, 3 + 2 + 2 + 4 + 2 + 2 sides round the outline
+  // is odd, which no wave with an extremum at every corner has: its sign
+  // flips once per side. The cheapest agreement gives the bottom 4 sides,
+  // mu = 0.25 along every horizontal line.
+  for (bool fit : {false, true}) {
+    Surface s = surface_as_is(make_l_shape());
+    const FieldResult r = fields_at_charts_of_0_3(s, fit);
+    ASSERT_EQ(r.features.corner_count(), 6u);
+    const std::vector<PhaseChain> lines = phase_chains(s.mesh, r.features);
+    ASSERT_EQ(lines.size(), 6u);
+    int total = 0;
+    for (const PhaseChain& c : lines) {
+      EXPECT_FALSE(c.closed);
+      const double p = chart_sides_held(s.mesh, r, c);
+      total += static_cast<int>(std::round(p));
+      double length = 0;
+      for (int e : c.edges) length += s.mesh.calc_edge_length(TriMesh::EdgeHandle(e));
+      if (!fit) continue;
+      EXPECT_NEAR(p, std::round(p), 0.03) << "a line of length " << length;
+      if (std::abs(length - 1.0) < 1e-9) {
+        EXPECT_NEAR(p, 4, 0.03) << "the bottom";
+      }
+    }
+    EXPECT_EQ(total % 2, fit ? 0 : 1) << total << " sides round the outline";
+    if (fit) {
+      EXPECT_EQ(r.sizes.spacing_fitted_lines, 6);
     }
   }
 }
