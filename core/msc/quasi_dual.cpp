@@ -1760,6 +1760,24 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
     std::vector<int> candidates;
     for (int mv = 0; mv < nv; ++mv)
       if (!copies[mv].empty() && flat(mv)) candidates.push_back(mv);
+    // The faces of the region holding `seed` (between cuts and diagonals),
+    // each tagged with a number new per call: the few charts a change
+    // merges, not the whole surface.
+    std::vector<int> region_tag(nf, -1);
+    int next_region = 0;
+    auto region_of = [&](int seed) {
+      const int tag = next_region++;
+      std::vector<int> faces{seed};
+      region_tag[seed] = tag;
+      for (size_t i = 0; i < faces.size(); ++i)
+        for (int k = 0; k < 3; ++k) {
+          const int e = s.face_edges[faces[i]][k];
+          if (s.edge_on_boundary(e) || diag_of_edge[e] >= 0) continue;
+          const int g = s.other_face(e, faces[i]);
+          if (region_tag[g] != tag) region_tag[g] = tag, faces.push_back(g);
+        }
+      return faces;
+    };
     std::vector<uint8_t> touched(nv, 0);
     int line_pairs = 0, inner_nodes = 0;
     for (int mv : candidates) {
@@ -1805,18 +1823,14 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
           }
         }
       trace_segments();
-      const std::vector<std::vector<int>> comps = face_components();
-      std::vector<int> comp_of_face(nf, -1);
-      for (size_t ci = 0; ci < comps.size(); ++ci)
-        for (int f : comps[ci]) comp_of_face[f] = static_cast<int>(ci);
       bool valid = !dropped.empty();
-      std::set<int> checked;
+      const int first_tag = next_region;
       for (const auto& [path, cell] : dropped)
         for (int f : s.edge_faces[path.edges[0]]) {
-          if (f < 0 || !checked.insert(comp_of_face[f]).second) continue;
-          const RegionShape shape = region_shape(comps[comp_of_face[f]]);
+          if (f < 0 || region_tag[f] >= first_tag || !valid) continue;
+          const RegionShape shape = region_shape(region_of(f));
           std::array<std::pair<bool, int>, 4> sides{};
-          valid = valid && shape.reason.empty() && chart_failure(shape, sides).empty();
+          valid = shape.reason.empty() && chart_failure(shape, sides).empty();
         }
       if (valid) {
         ++(removed.size() == 2 ? line_pairs : inner_nodes);
