@@ -1,5 +1,6 @@
 #include "core/field/features.h"
 
+#include <algorithm>
 #include <complex>
 #include <limits>
 
@@ -53,22 +54,59 @@ void finish_features(const TriMesh& m, const TangentSpaces& ts,
   fs.vertex_tangent_angle.assign(nv, std::numeric_limits<double>::quiet_NaN());
   fs.polylines.clear();
   const double tau_c = opt.corner_angle_deg * kPi / 180.0;
+  const double window = opt.corner_turn_window_fraction * std::min(opt.target_mu, opt.target_eta);
+  // Walks the line from v out along h to `window` (or to the line's end, a
+  // vertex whose feature valence is not 2), calling visit on each vertex
+  // passed; returns the vector from v to where it stops.
+  auto walk_line = [&](int v, TriMesh::HalfedgeHandle h, const auto& visit) {
+    const Eigen::Vector3d from = to_eigen(m.point(TriMesh::VertexHandle(v)));
+    double walked = 0;
+    for (size_t steps = 0; steps < m.n_edges(); ++steps) {
+      const Eigen::Vector3d a = to_eigen(m.point(m.from_vertex_handle(h)));
+      const Eigen::Vector3d b = to_eigen(m.point(m.to_vertex_handle(h)));
+      const double len = (b - a).norm();
+      if (walked + len >= window && len > 0) return Eigen::Vector3d(a + (b - a) * ((window - walked) / len) - from);
+      walked += len;
+      const int w = m.to_vertex_handle(h).idx();
+      if (star[w].size() != 2 || w == v) break;
+      visit(w);
+      h = star[w][0] == m.opposite_halfedge_handle(h) ? star[w][1] : star[w][0];
+    }
+    return Eigen::Vector3d(to_eigen(m.point(m.to_vertex_handle(h))) - from);
+  };
+  // Turning angle: 0 for a straight continuation (a = -b).
+  auto turn = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    return std::atan2(a.normalized().cross(-b.normalized()).norm(), -a.normalized().dot(b.normalized()));
+  };
+  // Per vertex of feature valence 2 whose edges (or whose boundary angle)
+  // turn by more than tau_c: the turn over the window, else -1.
+  std::vector<double> window_turn(nv, -1);
+  for (int v = 0; v < nv; ++v) {
+    const auto& s = star[v];
+    if (s.size() != 2) continue;
+    bool turns = turn(halfedge_vector(m, s[0]), halfedge_vector(m, s[1])) > tau_c;
+    auto vh = TriMesh::VertexHandle(v);
+    if (m.is_boundary(vh)) turns = turns || std::abs(kPi / ts.angle_scale[v] - kPi) > tau_c;
+    if (turns) window_turn[v] = window > 0 ? turn(walk_line(v, s[0], [](int) {}), walk_line(v, s[1], [](int) {})) : kPi;
+  }
   for (int v = 0; v < nv; ++v) {
     const auto& s = star[v];
     const bool forced = !forced_corner.empty() && forced_corner[v];
     if (s.empty() && !forced) continue;
     fs.vertex_is_feature[v] = 1;
     bool corner = forced || s.size() >= 3 || (s.size() == 1 && opt.dangling_ends_are_corners);
-    if (s.size() == 2) {
-      Eigen::Vector3d a = halfedge_vector(m, s[0]).normalized();
-      Eigen::Vector3d b = halfedge_vector(m, s[1]).normalized();
-      // Turning angle: 0 for a straight continuation (a = -b).
-      double turn = std::atan2(a.cross(-b).norm(), -a.dot(b));
-      if (turn > tau_c) corner = true;
+    if (!corner && window_turn[v] > tau_c) {
+      // A corner where the line turns most within the window round it.
+      corner = true;
+      auto weaker = [&](int w) {
+        if (std::make_pair(window_turn[w], -w) > std::make_pair(window_turn[v], -v)) corner = false;
+      };
+      walk_line(v, s[0], weaker);
+      walk_line(v, s[1], weaker);
     }
     auto vh = TriMesh::VertexHandle(v);
-    if (m.is_boundary(vh)) {
-      const double interior = (m.is_boundary(vh) ? kPi : 2 * kPi) / ts.angle_scale[v];
+    if (m.is_boundary(vh) && s.size() != 2) {
+      const double interior = kPi / ts.angle_scale[v];
       if (std::abs(interior - kPi) > tau_c) corner = true;
     }
     fs.vertex_is_corner[v] = corner;

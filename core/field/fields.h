@@ -25,6 +25,14 @@ enum class CurlConvention {
 struct FieldOptions {
   double feature_angle_deg = 45.0;   // ZHLB §7
   double corner_angle_deg = 45.0;    // ALGORITHM.md §2 tau_c
+  // A feature vertex whose two edges turn by more than tau_c is a corner
+  // only if the line also turns by more than tau_c between the points this
+  // fraction of the smallest target chart size along it on either side (or
+  // its ends, if nearer), and turns most there among such vertices within
+  // that reach: on a decimated or scanned rim the edges zig-zag, every turn
+  // would be a corner a few hundredths of a chart from the next, and the
+  // wave cannot put an extremum at each. 0 = the edges' turn only.
+  double corner_turn_window_fraction = 0.25;
   bool dangling_ends_are_corners = false;
   // ALGORITHM.md §2 clean-up, for automatic features only (boundaries and
   // user edges stay). First spurs: lines with a free end shorter than

@@ -57,6 +57,33 @@ TEST(Features, OpenSquareHasItsBoundaryAndFourCorners) {
   EXPECT_EQ(fs.polylines.size(), 4u);
 }
 
+TEST(Features, AZigZagBoundaryTurnsAtItsCornersOnlyOverAWindowOfTheChartSize) {
+  // The unit square in cells of 1/40 with its bottom side zig-zagging by
+  // +-0.015: its edges turn by about 100 degrees at every vertex. At charts
+  // of 0.3 the window is 0.075, three edges, over which the side runs
+  // straight; the vertices beside the square's corners turn by about 60
+  // degrees over it, the corners themselves by more: only the square's 4
+  // corners are corners. Without the window, every bottom vertex is one too.
+  TriMesh grid = make_grid(40, 40);
+  for (auto v : grid.vertices()) {
+    auto p = grid.point(v);
+    if (p[1] == 0.0 && p[0] > 0.0 && p[0] < 1.0) p[1] = (std::lround(p[0] * 40) % 2 ? 0.015 : -0.015);
+    grid.set_point(v, p);
+  }
+  Surface s = surface_as_is(grid);
+  FieldOptions opt;
+  opt.target_mu = opt.target_eta = 0.3;
+  const FeatureSet windowed = features_of(s, opt);
+  EXPECT_EQ(windowed.corner_count(), 4u);
+  for (auto v : s.mesh.vertices()) {
+    if (!windowed.vertex_is_corner[v.idx()]) continue;
+    const auto p = s.mesh.point(v);
+    EXPECT_TRUE((p[0] == 0 || p[0] == 1) && (p[1] == 0 || p[1] == 1)) << p[0] << " " << p[1];
+  }
+  opt.corner_turn_window_fraction = 0;
+  EXPECT_EQ(features_of(s, opt).corner_count(), 4u + 39u);
+}
+
 TEST(Features, AngleThresholdAndUserEdgesAndCorners) {
   // The cylinder's side edges turn by 360/8 = 45 degrees.
   Surface s = make_surface(make_cylinder(1.0, 2.0, 8, 2, 1));
