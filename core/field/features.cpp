@@ -104,11 +104,6 @@ void finish_features(const TriMesh& m, const TangentSpaces& ts,
       walk_line(v, s[0], weaker);
       walk_line(v, s[1], weaker);
     }
-    auto vh = TriMesh::VertexHandle(v);
-    if (m.is_boundary(vh) && s.size() != 2) {
-      const double interior = kPi / ts.angle_scale[v];
-      if (std::abs(interior - kPi) > tau_c) corner = true;
-    }
     fs.vertex_is_corner[v] = corner;
     if (!corner && !s.empty()) {
       std::complex<double> sum = 0;

@@ -297,8 +297,8 @@ SizeField optimize_size_field(const TriMesh& m, const EdgeFrames& fr, const Size
     return density > 0 && area > 0 && std::isfinite(r) ? r : 0.0;
   };
   const bool normalize = opt.normalize_chart_density && prob.sizes.empty();
-  double shift = 0;
-  if (normalize && chart_count_ratio(sf) > 0) shift = 0.5 * std::log(chart_count_ratio(sf));
+  const double count_ratio = normalize ? chart_count_ratio(sf) : 0.0;
+  double shift = count_ratio > 0 ? 0.5 * std::log(count_ratio) : 0.0;
   shift_logs(sf, shift);
 
   // Corner spacing (FieldOptions::fit_corner_spacing): per line the chart
@@ -315,7 +315,7 @@ SizeField optimize_size_field(const TriMesh& m, const EdgeFrames& fr, const Size
     return p;
   };
   auto wanted_sides = [](double p, bool closed) {
-    return closed ? std::max(2.0, 2 * std::round(p / 2)) : std::max(1.0, std::round(p));
+    return closed ? nearest_sides_of_parity(p, 0) : std::max(1.0, std::round(p));
   };
   auto largest_mismatch = [&](const SizeField& f) {
     double worst = 0;

@@ -8,6 +8,7 @@
 
 #include "core/common/errors.h"
 #include "core/field/geometry.h"
+#include "core/field/size_field.h"
 #include "core/wave/block_system.h"
 #include "core/wave/reduced_system.h"
 
@@ -208,8 +209,7 @@ CornerParity corner_parity(const WaveProblem& problem, const std::vector<Vector4
     }
     if (!(sides > 0)) continue;
     ++out.lines;
-    const double odd = std::max(1.0, 2 * std::round((sides - 1) / 2) + 1);
-    const double even = std::max(2.0, 2 * std::round(sides / 2));
+    const double odd = nearest_sides_of_parity(sides, 1), even = nearest_sides_of_parity(sides, 0);
     const double off_odd = std::abs(std::log(sides / odd)), off_even = std::abs(std::log(sides / even));
     if (off_odd == off_even) continue;
     const bool opposite = (f[line.a][0] < 0) != (f[line.b][0] < 0);

@@ -233,16 +233,27 @@ TEST(SizeField, CurvatureRatioMakesTheCylinderAnisotropic) {
   EXPECT_GT(ratio_sum / n, std::log(2.0));  // clearly anisotropic, axial longer
 }
 
-// Chart sides a feature line holds along it: the wave's phase advance of
-// eq. 16 over its edges, in half periods.
-double chart_sides_held(const TriMesh& m, const FieldResult& r, const PhaseChain& c) {
-  double p = 0;
-  for (int e : c.edges) {
-    const double len = m.calc_edge_length(TriMesh::EdgeHandle(e));
-    p += len * (std::abs(std::cos(r.frames.angle[e])) / r.sizes.mu(e) +
-                std::abs(std::sin(r.frames.angle[e])) / r.sizes.eta(e));
+// Each line whose ends fix the wave's phase (phase_chains): whether it is
+// closed, its length, and the chart sides it holds along it (the wave's
+// phase advance of eq. 16 over its edges, in half periods).
+struct HeldLine {
+  bool closed = false;
+  double length = 0, sides = 0;
+};
+std::vector<HeldLine> held_lines(const TriMesh& m, const FieldResult& r) {
+  std::vector<HeldLine> out;
+  for (const PhaseChain& c : phase_chains(m, r.features)) {
+    HeldLine line;
+    line.closed = c.closed;
+    for (int e : c.edges) {
+      const double len = m.calc_edge_length(TriMesh::EdgeHandle(e));
+      line.length += len;
+      line.sides += len * (std::abs(std::cos(r.frames.angle[e])) / r.sizes.mu(e) +
+                           std::abs(std::sin(r.frames.angle[e])) / r.sizes.eta(e));
+    }
+    out.push_back(line);
   }
-  return p;
+  return out;
 }
 
 // The fields of `s` at charts of 0.3 without refinement, with or without
@@ -265,12 +276,12 @@ TEST(SizeField, CornerSpacingMakesEveryLineBetweenCornersHoldWholeChartSides) {
     Surface s = surface_as_is(make_grid(40, 22, 1.0, 0.55));
     const FieldResult r = fields_at_charts_of_0_3(s, fit);
     ASSERT_EQ(r.features.corner_count(), 4u);
-    const std::vector<PhaseChain> lines = phase_chains(s.mesh, r.features);
+    const std::vector<HeldLine> lines = held_lines(s.mesh, r);
     ASSERT_EQ(lines.size(), 4u);
     double worst = 0;
-    for (const PhaseChain& c : lines) {
-      EXPECT_FALSE(c.closed);
-      const double p = chart_sides_held(s.mesh, r, c);
+    for (const HeldLine& line : lines) {
+      EXPECT_FALSE(line.closed);
+      const double p = line.sides;
       worst = std::max(worst, std::abs(p - std::round(p)));
       if (fit) {
         EXPECT_TRUE(std::abs(p - 3) < 0.02 || std::abs(p - 2) < 0.02) << p;
@@ -320,18 +331,16 @@ TEST(SizeField, CornerSpacingKeepsTheLinesRoundACycleOfCornersInAgreement) {
     Surface s = surface_as_is(make_l_shape());
     const FieldResult r = fields_at_charts_of_0_3(s, fit);
     ASSERT_EQ(r.features.corner_count(), 6u);
-    const std::vector<PhaseChain> lines = phase_chains(s.mesh, r.features);
+    const std::vector<HeldLine> lines = held_lines(s.mesh, r);
     ASSERT_EQ(lines.size(), 6u);
     int total = 0;
-    for (const PhaseChain& c : lines) {
-      EXPECT_FALSE(c.closed);
-      const double p = chart_sides_held(s.mesh, r, c);
+    for (const HeldLine& line : lines) {
+      EXPECT_FALSE(line.closed);
+      const double p = line.sides;
       total += static_cast<int>(std::round(p));
-      double length = 0;
-      for (int e : c.edges) length += s.mesh.calc_edge_length(TriMesh::EdgeHandle(e));
       if (!fit) continue;
-      EXPECT_NEAR(p, std::round(p), 0.03) << "a line of length " << length;
-      if (std::abs(length - 1.0) < 1e-9) {
+      EXPECT_NEAR(p, std::round(p), 0.03) << "a line of length " << line.length;
+      if (std::abs(line.length - 1.0) < 1e-9) {
         EXPECT_NEAR(p, 4, 0.03) << "the bottom";
       }
     }
@@ -351,11 +360,11 @@ TEST(SizeField, CornerSpacingGivesClosedLinesAnEvenNumberOfChartSides) {
     Surface s = surface_as_is(make_annulus(0.5, 1.0, 12, 96));
     const FieldResult r = fields_at_charts_of_0_3(s, fit);
     ASSERT_EQ(r.features.corner_count(), 0u);
-    const std::vector<PhaseChain> lines = phase_chains(s.mesh, r.features);
+    const std::vector<HeldLine> lines = held_lines(s.mesh, r);
     ASSERT_EQ(lines.size(), 2u);
-    for (const PhaseChain& c : lines) {
-      EXPECT_TRUE(c.closed);
-      const double p = chart_sides_held(s.mesh, r, c);
+    for (const HeldLine& line : lines) {
+      EXPECT_TRUE(line.closed);
+      const double p = line.sides;
       const double odd_part = std::abs(p / 2 - std::round(p / 2));
       if (fit)
         EXPECT_LT(odd_part, 0.03) << p;
