@@ -34,6 +34,9 @@ void add_remesh_flags(Args& args) {
   args.option("corner-weight", "1",
               "the wave's normalization at corners, times the paper's w1 (1-1000); about 30 holds\n"
               "      the wave at an extremum on every corner");
+  args.option("flat-corner-angle", "165",
+              "a chart corner of at least this many degrees (90-360) is flat: its chart is cut into\n"
+              "      three blocks around a centre instead of a grid; 360 keeps every chart a grid");
   args.option("max-file-mb", "1024", "largest input file, MiB");
   args.option("max-vertices", "20000000", "largest input vertex count");
   args.option("max-refined-vertices", std::to_string(kDefaultMaxRefinedVertices), "largest vertex count after refinement (the wave needs about 30 KB per vertex)");
@@ -119,6 +122,10 @@ RemeshRequestSpec remesh_spec_from_flags(const Args& args) {
   if (!(corner_weight >= 1 && corner_weight <= kMaxCornerWeight))
     throw UsageError("remesh: --corner-weight must be between 1 and " + std::to_string(int(kMaxCornerWeight)));
   if (corner_weight != 1) spec.options.set_corner_weight(corner_weight);
+  const double flat_angle = args.number("flat-corner-angle");
+  if (!(flat_angle >= 90 && flat_angle <= 360))
+    throw UsageError("remesh: --flat-corner-angle must be between 90 and 360 degrees");
+  if (flat_angle != 165) spec.options.set_flat_corner_angle(flat_angle);
   long long mb = args.integer("max-file-mb");
   long long mv = args.integer("max-vertices");
   long long mr = args.integer("max-refined-vertices");

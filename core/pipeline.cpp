@@ -174,6 +174,7 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
   check_range(options.has_curvature_coherence(), options.curvature_coherence(), "curvature_coherence", 0,
               kMaxCurvatureCoherence, "");
   check_range(options.has_corner_weight(), options.corner_weight(), "corner_weight", 1, kMaxCornerWeight, "");
+  check_range(options.has_flat_corner_angle(), options.flat_corner_angle(), "flat_corner_angle", 90, 360, " degrees");
   check_range(options.has_chart_repair_growth(), options.chart_repair_growth(), "chart_repair_growth", 1,
               kMaxChartRepairGrowth, " (a multiple of the first round's vertex count)");
 
@@ -420,21 +421,26 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
   // 6. quads
   QuadOptions qopt = popt.quads;  // the quads stage and the report read the same
   qopt.subdivision = s;
+  if (options.has_flat_corner_angle()) qopt.count_options.flat_corner_degrees = options.flat_corner_angle();
   {
     StageTimer t(ctx, report, "quads");
     // A subdivided layout has charts smaller than the wave's: with s given,
     // the quads along their sides follow their length, so the quads keep their size.
-    if (auto_counts || subdivided_layout) {
-      const SideCounts counts = count_target && auto_counts
-                                    ? fit_side_counts(surface.mesh, art.param, constraints.targets().quads())
-                                    : side_counts(surface.mesh, art.param, s);
-      qopt.edge_counts = counts.edge_count;
-    }
+    const SideCountOptions& co = qopt.count_options;
+    if (auto_counts || subdivided_layout)
+      qopt.counts = count_target && auto_counts
+                        ? fit_side_counts(surface.mesh, art.param, constraints.targets().quads(), co)
+                        : side_counts(surface.mesh, art.param, s, co);
+    else
+      qopt.counts = uniform_side_counts(surface.mesh, art.param, s, co);
+    int triangles = 0;
+    for (int f : qopt.counts.flat_corner) triangles += f >= 0;
     art.quads = extract_quads(surface, art.fields, art.param, qopt, ctx);
     t.figure("quads", art.quads.mesh.n_faces());
     t.figure("vertices", art.quads.mesh.n_vertices());
     t.figure("subdivision", s);
     t.figure("subdivided_layout", subdivided_layout ? 1 : 0);
+    t.figure("flat_corner_charts", triangles);
     t.figure("smoothing_moves", art.quads.smoothing.moves);
     t.figure("smoothing_refused", art.quads.smoothing.refused);
     t.figure("untangle_moves", art.quads.smoothing.untangle_moves);

@@ -1,6 +1,8 @@
 #pragma once
 // Small geometric helpers on TriMesh shared by the field steps.
 #include <cmath>
+#include <utility>
+#include <vector>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -76,5 +78,38 @@ inline double wrap_angle(double a) {  // to (-pi, pi]
   return a;
 }
 inline int mod4(int k) { return ((k % 4) + 4) % 4; }
+
+// tan(angle/2) of the angle between a and b, stable for small and large angles.
+inline double half_angle_tan(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  const double c = a.cross(b).norm();
+  const double d = a.norm() * b.norm() + a.dot(b);
+  if (d <= 0) return 1e12;  // angle of pi: a degenerate corner
+  return c / d;
+}
+
+// Mean-value weights of the one-ring of v (Floater 2003): w_vk for every
+// neighbour k, over all faces around v.
+inline void mean_value_weights(const TriMesh& mesh, int v, std::vector<std::pair<int, double>>& out) {
+  out.clear();
+  const auto vh = mesh.vertex_handle(v);
+  const Eigen::Vector3d p = to_eigen(mesh.point(vh));
+  for (auto h : mesh.voh_range(vh)) {
+    const int k = h.to().idx();
+    const Eigen::Vector3d d = to_eigen(mesh.point(h.to())) - p;
+    const double len = d.norm();
+    double w = 0;
+    // The face left of v->k and the face left of k->v each hold one angle at v.
+    if (!h.is_boundary()) {
+      const Eigen::Vector3d q = to_eigen(mesh.point(h.next().to())) - p;
+      w += half_angle_tan(d, q);
+    }
+    const auto o = h.opp();
+    if (!o.is_boundary()) {
+      const Eigen::Vector3d q = to_eigen(mesh.point(o.prev().from())) - p;
+      w += half_angle_tan(d, q);
+    }
+    out.emplace_back(k, len > 0 ? w / len : 0.0);
+  }
+}
 
 }  // namespace wq

@@ -13,6 +13,7 @@
 #include <Eigen/SparseCore>
 
 #include "core/common/errors.h"
+#include "core/field/geometry.h"
 #include "core/param/chart_topology.h"
 #include "core/solve/sparse_solver.h"
 
@@ -39,39 +40,6 @@ Vec2 unit_inward_normal(int k) {
     case 1: return {-1, 0};
     case 2: return {0, -1};
     default: return {1, 0};
-  }
-}
-
-// tan(angle/2) of the angle between a and b, stable for small and large angles.
-double half_angle_tan(const Vec3& a, const Vec3& b) {
-  const double c = a.cross(b).norm();
-  const double d = a.norm() * b.norm() + a.dot(b);
-  if (d <= 0) return 1e12;  // angle of pi: a degenerate corner
-  return c / d;
-}
-
-// Mean-value weights of the one-ring of v (Floater 2003): w_vk for every
-// neighbour k, over all faces around v.
-void mean_value_weights(const TriMesh& mesh, int v, std::vector<std::pair<int, double>>& out) {
-  out.clear();
-  const auto vh = mesh.vertex_handle(v);
-  const Vec3 p = to_eigen(mesh.point(vh));
-  for (auto h : mesh.voh_range(vh)) {
-    const int k = h.to().idx();
-    const Vec3 d = to_eigen(mesh.point(h.to())) - p;
-    const double len = d.norm();
-    double w = 0;
-    // The face left of v->k and the face left of k->v each hold one angle at v.
-    if (!h.is_boundary()) {
-      const Vec3 q = to_eigen(mesh.point(h.next().to())) - p;
-      w += half_angle_tan(d, q);
-    }
-    const auto o = h.opp();
-    if (!o.is_boundary()) {
-      const Vec3 q = to_eigen(mesh.point(o.prev().from())) - p;
-      w += half_angle_tan(d, q);
-    }
-    out.emplace_back(k, len > 0 ? w / len : 0.0);
   }
 }
 

@@ -1,7 +1,9 @@
 // ALGORITHM.md §8: one output vertex per node, n_e - 1 per quasi-dual edge
 // (evaluated once, so neighbouring charts share them and the mesh is
 // watertight by construction), (n_u - 1)(n_v - 1) per chart by point
-// location in the chart's parameter triangles.
+// location in the chart's parameter triangles; a chart cut at a flat corner
+// (side_counts.h) gets three such blocks in its triangle domain
+// (triangle_map.h).
 // OpenMesh's PropertyT<Vec3d>::push_back() value-initializes a VectorT whose
 // default constructor leaves it uninitialized; GCC flags that inside the
 // library's header when add_vertex() inlines it. The value is overwritten.
@@ -10,11 +12,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <utility>
 
 #include "core/common/errors.h"
+#include "core/quad/triangle_map.h"
 
 namespace wq {
 
@@ -25,24 +29,24 @@ using Vec3 = Eigen::Vector3d;
 
 double cross2(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
 
-// Uniform grid over one chart's domain holding its parameter triangles.
+// Uniform grid over one chart's domain holding its parameter triangles
+// (uv[i] the corners of faces[i]).
 class ChartLocator {
  public:
-  ChartLocator(const ChartParameterization& p, std::vector<int> faces, int chart)
-      : p_(p), faces_(std::move(faces)) {
-    const ChartDomain& d = p.domains[chart];
-    w_ = d.width;
-    h_ = d.height;
+  ChartLocator(std::vector<std::array<Vec2, 3>> uv, std::vector<int> faces)
+      : uv_(std::move(uv)), faces_(std::move(faces)) {
+    lo_ = Vec2::Constant(1e300), hi_ = Vec2::Constant(-1e300);
+    for (const auto& q : uv_)
+      for (const Vec2& x : q) lo_ = lo_.cwiseMin(x), hi_ = hi_.cwiseMax(x);
     n_ = std::max(1, static_cast<int>(std::sqrt(static_cast<double>(faces_.size()) / 2.0)));
     cells_.assign(static_cast<size_t>(n_) * n_, {});
-    for (int f : faces_) {
-      const auto& q = p.face_uv[f];
+    for (size_t i = 0; i < uv_.size(); ++i) {
+      const auto& q = uv_[i];
       const Vec2 lo = q[0].cwiseMin(q[1]).cwiseMin(q[2]);
       const Vec2 hi = q[0].cwiseMax(q[1]).cwiseMax(q[2]);
-      const int x0 = cell_x(lo.x()), x1 = cell_x(hi.x());
-      const int y0 = cell_y(lo.y()), y1 = cell_y(hi.y());
-      for (int y = y0; y <= y1; ++y)
-        for (int x = x0; x <= x1; ++x) cells_[static_cast<size_t>(y) * n_ + x].push_back(f);
+      for (int y = cell(lo.y(), 1); y <= cell(hi.y(), 1); ++y)
+        for (int x = cell(lo.x(), 0); x <= cell(hi.x(), 0); ++x)
+          cells_[static_cast<size_t>(y) * n_ + x].push_back(static_cast<int>(i));
     }
   }
 
@@ -52,8 +56,8 @@ class ChartLocator {
   int locate(const Vec2& x, std::array<double, 3>& bary, double tolerance) const {
     double best = -1e300;
     int best_face = -1;
-    auto test = [&](int f) {
-      const auto& q = p_.face_uv[f];
+    auto test = [&](int i) {
+      const auto& q = uv_[i];
       const double d = cross2(q[1] - q[0], q[2] - q[0]);
       if (!(std::abs(d) > 0)) return;
       const double b1 = cross2(x - q[0], q[2] - q[0]) / d;
@@ -62,27 +66,26 @@ class ChartLocator {
       const double m = std::min({b0, b1, b2});
       if (m > best) {
         best = m;
-        best_face = f;
+        best_face = faces_[i];
         bary = {b0, b1, b2};
       }
     };
-    for (int f : cells_[static_cast<size_t>(cell_y(x.y())) * n_ + cell_x(x.x())]) test(f);
+    for (int i : cells_[static_cast<size_t>(cell(x.y(), 1)) * n_ + cell(x.x(), 0)]) test(i);
     if (best < -tolerance)
-      for (int f : faces_) test(f);  // fell into a gap of the grid: search all
+      for (size_t i = 0; i < uv_.size(); ++i) test(static_cast<int>(i));  // fell into a gap of the grid
     if (best < -tolerance) return -1;
     return best_face;
   }
 
  private:
-  int cell_x(double u) const {
-    return std::clamp(static_cast<int>(std::floor(u / w_ * n_)), 0, n_ - 1);
+  int cell(double u, int axis) const {
+    const double span = hi_[axis] - lo_[axis];
+    if (!(span > 0)) return 0;
+    return std::clamp(static_cast<int>(std::floor((u - lo_[axis]) / span * n_)), 0, n_ - 1);
   }
-  int cell_y(double v) const {
-    return std::clamp(static_cast<int>(std::floor(v / h_ * n_)), 0, n_ - 1);
-  }
-  const ChartParameterization& p_;
+  std::vector<std::array<Vec2, 3>> uv_;
   std::vector<int> faces_;
-  double w_ = 1, h_ = 1;
+  Vec2 lo_, hi_;
   int n_ = 1;
   std::vector<std::vector<int>> cells_;
 };
@@ -143,19 +146,32 @@ QuadResult extract_quads(const Surface& surface, const FieldResult& /*fields*/,
   const int s = options.subdivision;
   if (s < 1) throw InvalidInput("quads: subdivision must be at least 1, got " + std::to_string(s));
   const size_t nc = qd.charts.size();
-  std::vector<int> count = options.edge_counts;
-  if (count.empty()) count.assign(qd.edges.size(), s);
+  SideCounts counts = options.counts;
+  if (counts.edge_count.empty()) counts.edge_count.assign(qd.edges.size(), s);
+  const std::vector<int>& count = counts.edge_count;
   if (count.size() != qd.edges.size())
     throw InvalidInput("quads: " + std::to_string(count.size()) + " edge counts for " +
                        std::to_string(qd.edges.size()) + " quasi-dual edges");
+  if (counts.flat_corner.empty()) counts.flat_corner.assign(nc, -1);
+  if (counts.corner_rows.empty()) counts.corner_rows.assign(nc, 0);
+  if (counts.flat_corner.size() != nc || counts.corner_rows.size() != nc)
+    throw InvalidInput("quads: the flat corners do not match the " + std::to_string(nc) + " charts");
   uint64_t total = 0;
   for (size_t c = 0; c < nc; ++c) {
     const auto& sd = qd.charts[c].sides;
     for (int k = 0; k < 4; ++k)
       if (count[sd[k]] < 1) throw InvalidInput("quads: edge " + std::to_string(sd[k]) + " has no quads");
-    if (count[sd[0]] != count[sd[2]] || count[sd[1]] != count[sd[3]])
+    const int f = counts.flat_corner[c];
+    if (f < 0 && (count[sd[0]] != count[sd[2]] || count[sd[1]] != count[sd[3]]))
       throw InvalidInput("quads: opposite sides of chart " + std::to_string(c) + " have different counts");
-    total += uint64_t(count[sd[0]]) * count[sd[1]];
+    if (f >= 0) {
+      const int q = counts.corner_rows[c];
+      if (f > 3 || q < 1 || count[sd[(f + 1) & 3]] != count[sd[(f + 3) & 3]] + q ||
+          count[sd[(f + 2) & 3]] != count[sd[f]] + q)
+        throw InvalidInput("quads: the sides of chart " + std::to_string(c) + ", cut at corner " +
+                           std::to_string(f) + ", do not fit its corner rows");
+    }
+    total += static_cast<uint64_t>(chart_quads(param, counts, static_cast<int>(c)));
   }
   if (total > options.max_quads)
     throw LimitExceeded("quads: " + std::to_string(nc) + " charts would give " + std::to_string(total) +
@@ -229,59 +245,122 @@ QuadResult extract_quads(const Surface& surface, const FieldResult& /*fields*/,
   std::vector<int> quad_chart;
   quads.reserve(total);
   std::vector<int> grid;
+  std::unique_ptr<ChartTopology> topo;  // for triangle charts
   for (size_t c = 0; c < nc; ++c) {
     if ((c & 255) == 0) {
       ctx.check_cancelled();
       ctx.progress(static_cast<double>(c) / nc, "charts");
     }
     const Chart& ch = qd.charts[c];
-    const int nu = count[ch.sides[0]], nv = count[ch.sides[1]];
-    grid.assign(static_cast<size_t>(nu + 1) * (nv + 1), -1);
-    auto at = [&](int i, int j) -> int& { return grid[static_cast<size_t>(j) * (nu + 1) + i]; };
-    at(0, 0) = node_point(ch.corners[0]);
-    at(nu, 0) = node_point(ch.corners[1]);
-    at(nu, nv) = node_point(ch.corners[2]);
-    at(0, nv) = node_point(ch.corners[3]);
-    // Side k's t-th point (t in 1..n-1 from corner k) as edge point index.
-    auto side_point = [&](int k, int t) {
-      return edge_point(ch.sides[k], ch.reversed[k] ? count[ch.sides[k]] - t : t);
+    const ChartDomain& d = param.domains[c];
+    const int flat = counts.flat_corner[c];
+    // A triangle chart is laid out in its own triangle domain, a grid chart
+    // in its rectangle.
+    std::array<Vec2, 4> corner_at{Vec2(0, 0), Vec2(d.width, 0), Vec2(d.width, d.height), Vec2(0, d.height)};
+    std::unique_ptr<ChartLocator> locator;
+    if (flat >= 0) {
+      if (!topo) topo = std::make_unique<ChartTopology>(analyze_charts(mesh, qd));
+      TriangleChartMap tm = triangle_chart_map(mesh, *topo, param, static_cast<int>(c), flat);
+      corner_at = tm.corner;
+      locator = std::make_unique<ChartLocator>(std::move(tm.face_uv), std::move(tm.faces));
+    }
+    // An output point at domain position x of this chart.
+    auto domain_point = [&](const Vec2& x, int i, int j) {
+      if (!locator) {
+        std::vector<std::array<Vec2, 3>> uv;
+        for (int f : chart_faces[c]) uv.push_back(param.face_uv[f]);
+        locator = std::make_unique<ChartLocator>(std::move(uv), chart_faces[c]);
+      }
+      std::array<double, 3> b{};
+      const int f = locator->locate(x, b, tolerance);
+      if (f < 0) {
+        std::ostringstream msg;
+        msg << "grid point (" << i << "," << j << ") of chart " << c << " lies outside its parameter triangles";
+        fail(msg.str());
+      }
+      Vec3 p = Vec3::Zero();
+      int k = 0;
+      for (auto v : mesh.fv_range(mesh.face_handle(f))) p += b[k++] * to_eigen(mesh.point(v));
+      return add_point(p, f);
     };
-    for (int t = 1; t < nu; ++t) {
-      at(t, 0) = side_point(0, t);
-      at(nu - t, nv) = side_point(2, t);
-    }
-    for (int t = 1; t < nv; ++t) {
-      at(nu, t) = side_point(1, t);
-      at(0, nv - t) = side_point(3, t);
-    }
-    if (nu > 1 && nv > 1) {
-      ChartLocator locator(param, chart_faces[c], static_cast<int>(c));
-      const ChartDomain& d = param.domains[c];
+    // Side k's points from corner k to corner k+1, both included.
+    auto side_ids = [&](int k) {
+      const int n = count[ch.sides[k]];
+      std::vector<int> ids(n + 1);
+      ids[0] = node_point(ch.corners[k]);
+      ids[n] = node_point(ch.corners[(k + 1) & 3]);
+      for (int t = 1; t < n; ++t) ids[t] = edge_point(ch.sides[k], ch.reversed[k] ? n - t : t);
+      return ids;
+    };
+    // Points from a to b (both included, n segments) on the straight domain
+    // segment between them: the cuts inside a triangle chart.
+    auto cut_ids = [&](int a, const Vec2& da, int b, const Vec2& db, int n) {
+      std::vector<int> ids(n + 1);
+      ids[0] = a;
+      ids[n] = b;
+      for (int t = 1; t < n; ++t) ids[t] = domain_point(da + (db - da) * (double(t) / n), t, -1);
+      return ids;
+    };
+    const bool ccw = param.chart_orientation[c] > 0;
+    // One block: nu x nv quads between corners dom[0..3] of the domain (CCW
+    // as the chart's corners), its side k's points given from its corner k;
+    // inner points bilinear in the domain.
+    auto fill_block = [&](const std::array<Vec2, 4>& dom, const std::array<std::vector<int>, 4>& side) {
+      const int nu = static_cast<int>(side[0].size()) - 1, nv = static_cast<int>(side[1].size()) - 1;
+      grid.assign(static_cast<size_t>(nu + 1) * (nv + 1), -1);
+      auto at = [&](int i, int j) -> int& { return grid[static_cast<size_t>(j) * (nu + 1) + i]; };
+      for (int t = 0; t <= nu; ++t) {
+        at(t, 0) = side[0][t];
+        at(nu - t, nv) = side[2][t];
+      }
+      for (int t = 0; t <= nv; ++t) {
+        at(nu, t) = side[1][t];
+        at(0, nv - t) = side[3][t];
+      }
       for (int j = 1; j < nv; ++j)
         for (int i = 1; i < nu; ++i) {
-          const Vec2 x(d.width * i / nu, d.height * j / nv);
-          std::array<double, 3> b{};
-          const int f = locator.locate(x, b, tolerance);
-          if (f < 0) {
-            std::ostringstream msg;
-            msg << "grid point (" << i << "," << j << ") of chart " << c
-                << " lies outside its parameter triangles";
-            fail(msg.str());
-          }
-          Vec3 p = Vec3::Zero();
-          int k = 0;
-          for (auto v : mesh.fv_range(mesh.face_handle(f))) p += b[k++] * to_eigen(mesh.point(v));
-          at(i, j) = add_point(p, f);
+          const double u = double(i) / nu, v = double(j) / nv;
+          const Vec2 x = (1 - u) * (1 - v) * dom[0] + u * (1 - v) * dom[1] + u * v * dom[2] + (1 - u) * v * dom[3];
+          at(i, j) = domain_point(x, i, j);
         }
+      for (int j = 0; j < nv; ++j)
+        for (int i = 0; i < nu; ++i) {
+          std::array<int, 4> q{at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)};
+          if (!ccw) std::swap(q[1], q[3]);
+          quads.push_back(q);
+          quad_chart.push_back(static_cast<int>(c));
+        }
+    };
+    if (flat < 0) {
+      fill_block(corner_at, {side_ids(0), side_ids(1), side_ids(2), side_ids(3)});
+      continue;
     }
-    const bool ccw = param.chart_orientation[c] > 0;
-    for (int j = 0; j < nv; ++j)
-      for (int i = 0; i < nu; ++i) {
-        std::array<int, 4> q{at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)};
-        if (!ccw) std::swap(q[1], q[3]);
-        quads.push_back(q);
-        quad_chart.push_back(static_cast<int>(c));
-      }
+    // A triangle a, v, b, x with v flat: blocks A = (a, v, centre, m_xa),
+    // B = (v, b, m_bx, centre), X = (centre, m_bx, x, m_xa), P x Q, R x Q and
+    // R x P quads; m_bx and m_xa are the points Q from b and R from x.
+    const int ka = (flat + 3) & 3, kv = flat, kb = (flat + 1) & 3, kx = (flat + 2) & 3;
+    const std::vector<int> av = side_ids(ka), vb = side_ids(kv), bx = side_ids(kb), xa = side_ids(kx);
+    const int P = static_cast<int>(av.size()) - 1, R = static_cast<int>(vb.size()) - 1, Q = counts.corner_rows[c];
+    const Vec2 da = corner_at[ka], dv = corner_at[kv], db = corner_at[kb], dx = corner_at[kx];
+    const Vec2 dmbx = db + (dx - db) * (double(Q) / (P + Q)), dmxa = dx + (da - dx) * (double(R) / (R + Q));
+    // The centre: the mean of the three points where the cuts meet the
+    // sides, inside the convex domain whatever the counts.
+    const Vec2 dc = (dv + dmbx + dmxa) / 3.0;
+    const int centre = domain_point(dc, -1, -1);
+    const int mbx = bx[Q], mxa = xa[R];
+    const std::vector<int> vc = cut_ids(av[P], dv, centre, dc, Q);
+    const std::vector<int> c_mxa = cut_ids(centre, dc, mxa, dmxa, P);
+    const std::vector<int> c_mbx = cut_ids(centre, dc, mbx, dmbx, R);
+    auto reversed = [](std::vector<int> v) {
+      std::reverse(v.begin(), v.end());
+      return v;
+    };
+    auto part = [](const std::vector<int>& v, int from, int to) {
+      return std::vector<int>(v.begin() + from, v.begin() + to + 1);
+    };
+    fill_block({da, dv, dc, dmxa}, {av, vc, c_mxa, part(xa, R, R + Q)});
+    fill_block({dv, db, dmbx, dc}, {vb, part(bx, 0, Q), reversed(c_mbx), reversed(vc)});
+    fill_block({dc, dmbx, dx, dmxa}, {c_mbx, part(bx, Q, P + Q), part(xa, 0, R), reversed(c_mxa)});
   }
 
   // Refuse a broken result: repeated corners, an edge used twice in one

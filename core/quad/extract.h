@@ -10,15 +10,17 @@
 #include "core/mesh/surface.h"
 #include "core/msc/quasi_dual.h"
 #include "core/param/chart_param.h"
+#include "core/quad/side_counts.h"
 #include "core/quad/smooth.h"
 
 namespace wq {
 
 struct QuadOptions {
   int subdivision = 1;  // s: quads per chart side
-  // Quads along each quasi-dual edge (side_counts.h), equal on opposite
-  // sides of every chart; empty: s on every edge.
-  std::vector<int> edge_counts;
+  // Quads along each quasi-dual edge and the charts cut at a flat corner
+  // (side_counts.h); edge_count empty: s on every edge, every chart a grid.
+  SideCounts counts;
+  SideCountOptions count_options;  // for the caller that computes counts
   // Refuse (LimitExceeded) to build more quads than this.
   uint64_t max_quads = 50'000'000;
   QuadSmoothOptions smoothing;

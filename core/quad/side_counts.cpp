@@ -1,9 +1,15 @@
 #include "core/quad/side_counts.h"
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
+#include <limits>
 #include <numeric>
 
+#include <Eigen/Dense>
+
 #include "core/common/errors.h"
+#include "core/field/geometry.h"
 
 namespace wq {
 
@@ -14,129 +20,399 @@ int find_root(std::vector<int>& parent, int x) {
   return x;
 }
 
-// The classes of edges tied by opposite chart sides and, per class, the mean
-// of side length / domain extent over its occurrences.
-struct SideClasses {
+// The sides of a chart cut at its flat corner f: a-v and v-b meet at v = f,
+// b-x and x-a are opposite them.
+struct TriangleSides {
+  int av, vb, bx, xa;
+};
+TriangleSides triangle_sides(const Chart& ch, int f) {
+  return {ch.sides[(f + 3) & 3], ch.sides[f], ch.sides[(f + 1) & 3], ch.sides[(f + 2) & 3]};
+}
+
+// The classes of edges tied by opposite sides of the grid charts, and per
+// class the mean of side length / domain extent over its occurrences.
+struct Layout {
+  std::vector<int> flat;  // per chart: the corner cut, or -1
   std::vector<int> class_of_edge;
-  std::vector<double> mean_ratio;
+  std::vector<double> mean_ratio;  // per class
+  std::vector<double> weight;      // per class: its (chart, side) occurrences
 };
 
-SideClasses side_classes(const TriMesh& mesh, const ChartParameterization& param) {
+Layout layout_of(const ChartParameterization& param, const std::vector<double>& length, std::vector<int> flat) {
   const QuasiDualComplex& qd = param.complex;
   const int ne = static_cast<int>(qd.edges.size());
-  if (param.domains.size() != qd.charts.size())
-    throw InvalidInput("quads: the parameterization has " + std::to_string(param.domains.size()) +
-                       " domains for " + std::to_string(qd.charts.size()) + " charts");
   std::vector<int> parent(ne);
   std::iota(parent.begin(), parent.end(), 0);
-  for (const Chart& ch : qd.charts)
+  for (size_t c = 0; c < qd.charts.size(); ++c) {
+    if (flat[c] >= 0) continue;
     for (int k = 0; k < 2; ++k) {
-      const int a = find_root(parent, ch.sides[k]), b = find_root(parent, ch.sides[k + 2]);
+      const int a = find_root(parent, qd.charts[c].sides[k]), b = find_root(parent, qd.charts[c].sides[k + 2]);
       if (a != b) parent[a] = b;
     }
-  std::vector<double> length(ne);
-  for (int e = 0; e < ne; ++e) length[e] = path_length(mesh, qd.edges[e]);
-  SideClasses out;
+  }
+  Layout out;
+  out.flat = std::move(flat);
   out.class_of_edge.assign(ne, -1);
   std::vector<int> class_of_root(ne, -1);
   for (int e = 0; e < ne; ++e) {
     const int r = find_root(parent, e);
-    if (class_of_root[r] < 0) class_of_root[r] = static_cast<int>(out.mean_ratio.size()), out.mean_ratio.push_back(0);
+    if (class_of_root[r] < 0) {
+      class_of_root[r] = static_cast<int>(out.mean_ratio.size());
+      out.mean_ratio.push_back(0);
+    }
     out.class_of_edge[e] = class_of_root[r];
   }
-  std::vector<int> occurrences(out.mean_ratio.size(), 0);
+  out.weight.assign(out.mean_ratio.size(), 0);
   for (size_t c = 0; c < qd.charts.size(); ++c)
     for (int k = 0; k < 4; ++k) {
       const double extent = (k % 2 == 0) ? param.domains[c].width : param.domains[c].height;
       if (!(extent > 0)) continue;
       const int cl = out.class_of_edge[qd.charts[c].sides[k]];
       out.mean_ratio[cl] += length[qd.charts[c].sides[k]] / extent;
-      ++occurrences[cl];
+      out.weight[cl] += 1;
     }
-  for (size_t cl = 0; cl < out.mean_ratio.size(); ++cl)
-    out.mean_ratio[cl] = occurrences[cl] ? out.mean_ratio[cl] / occurrences[cl] : 1.0;
+  for (size_t cl = 0; cl < out.mean_ratio.size(); ++cl) {
+    if (out.weight[cl] > 0) out.mean_ratio[cl] /= out.weight[cl];
+    else out.mean_ratio[cl] = 1.0, out.weight[cl] = 1;
+  }
   return out;
 }
 
-std::vector<int> class_counts_at(const SideClasses& sc, double scale) {
-  std::vector<int> class_count(sc.mean_ratio.size());
-  for (size_t cl = 0; cl < class_count.size(); ++cl)
-    class_count[cl] = std::max(1, static_cast<int>(std::lround(std::min(scale * sc.mean_ratio[cl], 1e6))));
-  return class_count;
-}
+struct Solution {
+  std::vector<int> class_count;
+  std::vector<int> corner_rows;    // per chart
+  std::vector<int> failed_charts;  // triangles whose equations give no Q >= 1
+};
 
-SideCounts counts_of(const ChartParameterization& param, const SideClasses& sc, const std::vector<int>& class_count) {
-  SideCounts out;
-  out.edge_count.resize(sc.class_of_edge.size());
-  for (size_t e = 0; e < sc.class_of_edge.size(); ++e) out.edge_count[e] = class_count[sc.class_of_edge[e]];
-  for (const Chart& ch : param.complex.charts)
-    out.quads += int64_t(out.edge_count[ch.sides[0]]) * out.edge_count[ch.sides[1]];
+// Integer counts near the targets: each class on its own is its rounded
+// target; the classes at triangle charts solve x_bx = x_av + Q and
+// x_xa = x_vb + Q per triangle. Their least squares (weights: occurrences;
+// Q's target: half the excess of the opposite sides over the straight one,
+// at least 1) is solved in the nullspace of the equations, eliminated with
+// unit pivots so integer free counts give integer dependent ones; the free
+// ones are rounded, then moved one at a time while that lowers the squares.
+Solution solve_counts(const ChartParameterization& param, const Layout& layout, const std::vector<double>& target) {
+  const auto& charts = param.complex.charts;
+  Solution out;
+  out.class_count.resize(target.size());
+  for (size_t cl = 0; cl < target.size(); ++cl)
+    out.class_count[cl] = std::max(1, static_cast<int>(std::lround(std::min(target[cl], 1e6))));
+  out.corner_rows.assign(charts.size(), 0);
+
+  std::vector<int> triangles;
+  for (size_t c = 0; c < charts.size(); ++c) {
+    if (layout.flat[c] < 0) continue;
+    const TriangleSides t = triangle_sides(charts[c], layout.flat[c]);
+    const auto& cls = layout.class_of_edge;
+    if (cls[t.bx] == cls[t.av] || cls[t.xa] == cls[t.vb])
+      out.failed_charts.push_back(static_cast<int>(c));  // Q would be 0
+    else
+      triangles.push_back(static_cast<int>(c));
+  }
+  if (!out.failed_charts.empty() || triangles.empty()) return out;
+
+  // Variables: the classes at triangles, then one Q per triangle.
+  std::vector<int> local(target.size(), -1), classes;
+  auto var_of = [&](int edge) {
+    const int cl = layout.class_of_edge[edge];
+    if (local[cl] < 0) local[cl] = static_cast<int>(classes.size()), classes.push_back(cl);
+    return local[cl];
+  };
+  std::vector<std::array<int, 4>> tri_vars;  // av, vb, bx, xa
+  for (int c : triangles) {
+    const TriangleSides t = triangle_sides(charts[c], layout.flat[c]);
+    tri_vars.push_back({var_of(t.av), var_of(t.vb), var_of(t.bx), var_of(t.xa)});
+  }
+  const int nk = static_cast<int>(classes.size()), nt = static_cast<int>(triangles.size());
+  const int n = nk + nt, m = 2 * nt;
+  Eigen::VectorXd w(n), z0(n);
+  for (int i = 0; i < nk; ++i) w[i] = layout.weight[classes[i]], z0[i] = target[classes[i]];
+  for (int t = 0; t < nt; ++t) {
+    const auto& v = tri_vars[t];
+    w[nk + t] = 1;
+    z0[nk + t] = std::max(1.0, 0.5 * (z0[v[2]] + z0[v[3]] - z0[v[0]] - z0[v[1]]));
+  }
+  std::vector<std::vector<long long>> rows(m, std::vector<long long>(n, 0));
+  std::vector<long long> rhs(m, 0);
+  for (int t = 0; t < nt; ++t) {
+    const auto& v = tri_vars[t];
+    rows[2 * t][v[2]] += 1, rows[2 * t][v[0]] -= 1, rows[2 * t][nk + t] -= 1;
+    rows[2 * t + 1][v[3]] += 1, rows[2 * t + 1][v[1]] -= 1, rows[2 * t + 1][nk + t] -= 1;
+  }
+  // Continuous least squares with the bounds z >= 1 held by an active set:
+  // a variable below 1 is pinned to 1 (a row z_j = 1) and the rest solved
+  // again. z = z0 - W^-1 C^T (C W^-1 C^T)^+ (C z0 - d).
+  Eigen::VectorXd z_real = z0;
+  for (int round = 0; round <= n; ++round) {
+    const int mr = static_cast<int>(rows.size());
+    Eigen::MatrixXd C(mr, n);
+    Eigen::VectorXd d(mr);
+    for (int r = 0; r < mr; ++r) {
+      d[r] = static_cast<double>(rhs[r]);
+      for (int j = 0; j < n; ++j) C(r, j) = static_cast<double>(rows[r][j]);
+    }
+    const Eigen::MatrixXd CW = C * w.cwiseInverse().asDiagonal();
+    const Eigen::VectorXd lambda = (CW * C.transpose()).completeOrthogonalDecomposition().solve(C * z0 - d);
+    z_real = z0 - CW.transpose() * lambda;
+    int lowest = -1;
+    for (int j = 0; j < n; ++j)
+      if (z_real[j] < 1 - 1e-9 && (lowest < 0 || z_real[j] < z_real[lowest])) lowest = j;
+    if (lowest < 0) break;
+    rows.emplace_back(n, 0);
+    rows.back()[lowest] = 1;
+    rhs.push_back(1);
+  }
+
+  // Reduced row echelon form with unit pivots, the lightest variable first:
+  // z_pivot = rhs - (the row's other terms). A pin that no unit pivot can
+  // hold is left out (it only helps the rounding).
+  const int mr = static_cast<int>(rows.size());
+  std::vector<int> pivot_of_row(mr, -1);
+  std::vector<char> is_pivot(n, 0);
+  for (int r = 0; r < mr; ++r) {
+    // A row's common factor (2 where a chain of triangles asks for an even
+    // sum) can go when it divides the right-hand side.
+    long long g = 0;
+    for (long long x : rows[r]) g = std::gcd(g, std::llabs(x));
+    if (g > 1 && rhs[r] % g == 0) {
+      for (auto& x : rows[r]) x /= g;
+      rhs[r] /= g;
+    }
+    int best = -1;
+    bool nonzero = false;
+    for (int j = 0; j < n; ++j) {
+      if (rows[r][j] != 0) nonzero = true;
+      if (is_pivot[j] || std::llabs(rows[r][j]) != 1) continue;
+      if (best < 0 || w[j] < w[best]) best = j;
+    }
+    if (best < 0) {
+      if (r < m && (nonzero || rhs[r] != 0)) out.failed_charts.push_back(triangles[r / 2]);
+      continue;
+    }
+    if (rows[r][best] < 0) {
+      for (auto& x : rows[r]) x = -x;
+      rhs[r] = -rhs[r];
+    }
+    for (int r2 = 0; r2 < mr; ++r2) {
+      if (r2 == r || rows[r2][best] == 0) continue;
+      const long long f = rows[r2][best];
+      for (int j = 0; j < n; ++j) rows[r2][j] -= f * rows[r][j];
+      rhs[r2] -= f * rhs[r];
+    }
+    pivot_of_row[r] = best;
+    is_pivot[best] = 1;
+  }
+  if (!out.failed_charts.empty()) return out;
+
+  // Each free variable's effect on the pivots: z_pivot -= coefficient * z_free.
+  std::vector<std::vector<std::pair<int, long long>>> effect(n);
+  for (int r = 0; r < mr; ++r)
+    if (pivot_of_row[r] >= 0)
+      for (int j = 0; j < n; ++j)
+        if (j != pivot_of_row[r] && rows[r][j] != 0) effect[j].emplace_back(pivot_of_row[r], rows[r][j]);
+  std::vector<long long> z(n, 0);
+  for (int r = 0; r < mr; ++r)
+    if (pivot_of_row[r] >= 0) z[pivot_of_row[r]] = rhs[r];
+  for (int j = 0; j < n; ++j)
+    if (!is_pivot[j]) z[j] = std::max(1LL, std::llround(z_real[j]));
+  for (int j = 0; j < n; ++j)
+    for (const auto& [p, a] : effect[j]) z[p] -= a * z[j];
+  auto term = [&](int j, long long v) {
+    const double d = static_cast<double>(v) - z0[j];
+    return w[j] * d * d + (v < 1 ? 1e9 * static_cast<double>(1 - v) : 0.0);
+  };
+  for (int round = 0; round < 4 * n; ++round) {
+    int best_j = -1, best_step = 0;
+    double best = -1e-12;
+    for (int j = 0; j < n; ++j) {
+      if (is_pivot[j]) continue;
+      for (int step : {-1, 1}) {
+        if (z[j] + step < 1) continue;
+        double delta = term(j, z[j] + step) - term(j, z[j]);
+        for (const auto& [p, a] : effect[j]) delta += term(p, z[p] - a * step) - term(p, z[p]);
+        if (delta < best) best = delta, best_j = j, best_step = step;
+      }
+    }
+    if (best_j < 0) break;
+    z[best_j] += best_step;
+    for (const auto& [p, a] : effect[best_j]) z[p] -= a * best_step;
+  }
+  for (int t = 0; t < nt; ++t) {
+    bool ok = z[nk + t] >= 1;
+    for (int v : tri_vars[t]) ok = ok && z[v] >= 1;
+    if (!ok) out.failed_charts.push_back(triangles[t]);
+  }
+  if (!out.failed_charts.empty()) return out;
+  for (int i = 0; i < nk; ++i) out.class_count[classes[i]] = static_cast<int>(std::min<long long>(z[i], 1000000));
+  for (int t = 0; t < nt; ++t) out.corner_rows[triangles[t]] = static_cast<int>(z[nk + t]);
   return out;
 }
 
-SideCounts counts_at(const ChartParameterization& param, const SideClasses& sc, double scale) {
-  return counts_of(param, sc, class_counts_at(sc, scale));
+// Counts from per-class targets; a triangle whose equations fail is gridded
+// again (its opposite sides tied) and the rest solved anew.
+struct Counted {
+  Layout layout;
+  Solution solution;
+  SideCounts counts;
+};
+
+class CountProblem {
+ public:
+  CountProblem(const TriMesh& mesh, const ChartParameterization& param, const SideCountOptions& options)
+      : param_(param) {
+    const QuasiDualComplex& qd = param.complex;
+    if (param.domains.size() != qd.charts.size())
+      throw InvalidInput("quads: the parameterization has " + std::to_string(param.domains.size()) +
+                         " domains for " + std::to_string(qd.charts.size()) + " charts");
+    length_.resize(qd.edges.size());
+    for (size_t e = 0; e < qd.edges.size(); ++e) length_[e] = path_length(mesh, qd.edges[e]);
+    flat_ = flat_corners(mesh, param, options.flat_corner_degrees);
+  }
+
+  Counted counts(const std::function<std::vector<double>(const Layout&)>& targets) const {
+    std::vector<int> flat = flat_;
+    for (;;) {
+      Counted out;
+      out.layout = layout_of(param_, length_, flat);
+      out.solution = solve_counts(param_, out.layout, targets(out.layout));
+      if (out.solution.failed_charts.empty()) {
+        out.counts = counts_of(out.layout, out.solution.class_count, out.solution.corner_rows);
+        return out;
+      }
+      for (int c : out.solution.failed_charts) flat[c] = -1;
+    }
+  }
+
+  SideCounts counts_of(const Layout& layout, const std::vector<int>& class_count,
+                       const std::vector<int>& corner_rows) const {
+    SideCounts out;
+    out.edge_count.resize(layout.class_of_edge.size());
+    for (size_t e = 0; e < layout.class_of_edge.size(); ++e) out.edge_count[e] = class_count[layout.class_of_edge[e]];
+    out.flat_corner = layout.flat;
+    out.corner_rows = corner_rows;
+    for (size_t c = 0; c < param_.complex.charts.size(); ++c) out.quads += chart_quads(param_, out, int(c));
+    return out;
+  }
+
+  const ChartParameterization& param() const { return param_; }
+
+ private:
+  const ChartParameterization& param_;
+  std::vector<double> length_;
+  std::vector<int> flat_;
+};
+
+std::vector<double> scaled_targets(const Layout& layout, double scale) {
+  std::vector<double> t(layout.mean_ratio.size());
+  for (size_t cl = 0; cl < t.size(); ++cl) t[cl] = std::min(scale * layout.mean_ratio[cl], 1e6);
+  return t;
 }
 
 }  // namespace
 
-SideCounts side_counts(const TriMesh& mesh, const ChartParameterization& param, double scale) {
-  if (!(scale > 0) || !std::isfinite(scale))
-    throw InvalidInput("quads: the side-count scale must be positive, got " + std::to_string(scale));
-  return counts_at(param, side_classes(mesh, param), scale);
+std::vector<int> flat_corners(const TriMesh& mesh, const ChartParameterization& param, double min_degrees) {
+  const auto& charts = param.complex.charts;
+  std::vector<std::array<double, 4>> angle(charts.size(), {0, 0, 0, 0});
+  for (auto f : mesh.faces()) {
+    const int c = f.idx() < static_cast<int>(param.face_chart.size()) ? param.face_chart[f.idx()] : -1;
+    if (c < 0 || c >= static_cast<int>(charts.size())) continue;
+    for (auto h : mesh.fh_range(f)) {
+      const int v = mesh.from_vertex_handle(h).idx();
+      for (int k = 0; k < 4; ++k)
+        if (param.complex.nodes[charts[c].corners[k]].vertex == v) angle[c][k] += tip_angle(mesh, h);
+    }
+  }
+  const double limit = min_degrees * kPi / 180.0;
+  std::vector<int> flat(charts.size(), -1);
+  for (size_t c = 0; c < charts.size(); ++c) {
+    int found = -1, n = 0;
+    for (int k = 0; k < 4; ++k)
+      if (angle[c][k] >= limit) found = k, ++n;
+    if (n == 1) flat[c] = found;
+  }
+  return flat;
 }
 
-SideCounts fit_side_counts(const TriMesh& mesh, const ChartParameterization& param, int64_t target_quads) {
+int64_t chart_quads(const ChartParameterization& param, const SideCounts& counts, int c) {
+  const Chart& ch = param.complex.charts[c];
+  const auto& n = counts.edge_count;
+  const int f = c < static_cast<int>(counts.flat_corner.size()) ? counts.flat_corner[c] : -1;
+  if (f < 0) return int64_t(n[ch.sides[0]]) * n[ch.sides[1]];
+  const TriangleSides t = triangle_sides(ch, f);
+  const int64_t p = n[t.av], r = n[t.vb], q = counts.corner_rows[c];
+  return p * q + r * q + p * r;
+}
+
+SideCounts side_counts(const TriMesh& mesh, const ChartParameterization& param, double scale,
+                       const SideCountOptions& options) {
+  if (!(scale > 0) || !std::isfinite(scale))
+    throw InvalidInput("quads: the side-count scale must be positive, got " + std::to_string(scale));
+  const CountProblem problem(mesh, param, options);
+  return problem.counts([&](const Layout& l) { return scaled_targets(l, scale); }).counts;
+}
+
+SideCounts fit_side_counts(const TriMesh& mesh, const ChartParameterization& param, int64_t target_quads,
+                           const SideCountOptions& options) {
   if (target_quads < 1) throw InvalidInput("quads: the quad-count target must be at least 1");
-  const SideClasses sc = side_classes(mesh, param);
+  const CountProblem problem(mesh, param, options);
+  auto at = [&](double scale) { return problem.counts([&](const Layout& l) { return scaled_targets(l, scale); }); };
   // Bracket: at lo the total is below the target (or every count is 1).
   double lo = 0, hi = 1;
-  while (counts_at(param, sc, hi).quads < target_quads && hi < 1e6) hi *= 2;
+  while (at(hi).counts.quads < target_quads && hi < 1e6) hi *= 2;
   for (int it = 0; it < 60; ++it) {
     const double mid = 0.5 * (lo + hi);
-    (counts_at(param, sc, mid).quads < target_quads ? lo : hi) = mid;
+    (at(mid).counts.quads < target_quads ? lo : hi) = mid;
   }
   // One scale rounds every class at once, and a class whose strip crosses
   // many charts moves the total by hundreds of quads where it flips (fandisk
   // at 2000 quads: 1649 or more than 2350). From below, round up one class
   // at a time, those nearest to rounding up first, while that brings the
-  // total closer to the target.
-  std::vector<int> count = class_counts_at(sc, lo);
+  // total closer to the target. Classes at triangle charts keep their
+  // solved counts (their equations tie them).
+  Counted base = at(lo);
+  const Layout& layout = base.layout;
+  std::vector<int> count = base.solution.class_count;
   const auto& charts = param.complex.charts;
+  std::vector<char> tied(count.size(), 0);
   std::vector<std::vector<int>> charts_of_class(count.size());
-  for (size_t c = 0; c < charts.size(); ++c)
+  for (size_t c = 0; c < charts.size(); ++c) {
+    if (layout.flat[c] >= 0) {
+      for (int e : charts[c].sides) tied[layout.class_of_edge[e]] = 1;
+      continue;
+    }
     for (int k = 0; k < 2; ++k)
-      if (k == 0 || sc.class_of_edge[charts[c].sides[1]] != sc.class_of_edge[charts[c].sides[0]])
-        charts_of_class[sc.class_of_edge[charts[c].sides[k]]].push_back(int(c));
-  int64_t total = counts_of(param, sc, count).quads;
-  auto chart_quads = [&](const Chart& ch) {
-    return int64_t(count[sc.class_of_edge[ch.sides[0]]]) * count[sc.class_of_edge[ch.sides[1]]];
+      if (k == 0 || layout.class_of_edge[charts[c].sides[1]] != layout.class_of_edge[charts[c].sides[0]])
+        charts_of_class[layout.class_of_edge[charts[c].sides[k]]].push_back(int(c));
+  }
+  int64_t total = base.counts.quads;
+  auto grid_quads = [&](const Chart& ch) {
+    return int64_t(count[layout.class_of_edge[ch.sides[0]]]) * count[layout.class_of_edge[ch.sides[1]]];
   };
   std::vector<int> order(count.size());
   std::iota(order.begin(), order.end(), 0);
-  auto shortfall = [&](int cl) { return double(count[cl]) + 0.5 - hi * sc.mean_ratio[cl]; };
+  auto shortfall = [&](int cl) { return double(count[cl]) + 0.5 - hi * layout.mean_ratio[cl]; };
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return shortfall(a) < shortfall(b); });
   for (int cl : order) {
     if (total >= target_quads) break;
+    if (tied[cl]) continue;
     int64_t before = 0, after = 0;
-    for (int c : charts_of_class[cl]) before += chart_quads(charts[c]);
+    for (int c : charts_of_class[cl]) before += grid_quads(charts[c]);
     ++count[cl];
-    for (int c : charts_of_class[cl]) after += chart_quads(charts[c]);
+    for (int c : charts_of_class[cl]) after += grid_quads(charts[c]);
     const int64_t next = total + after - before;
     if (std::llabs(next - target_quads) < std::llabs(total - target_quads))
       total = next;
     else
       --count[cl];
   }
-  return counts_of(param, sc, count);
+  return problem.counts_of(layout, count, base.solution.corner_rows);
 }
 
-SideCounts uniform_side_counts(const ChartParameterization& param, int s) {
+SideCounts uniform_side_counts(const TriMesh& mesh, const ChartParameterization& param, int s,
+                               const SideCountOptions& options) {
   if (s < 1) throw InvalidInput("quads: subdivision must be at least 1, got " + std::to_string(s));
-  SideCounts out;
-  out.edge_count.assign(param.complex.edges.size(), s);
-  out.quads = int64_t(param.complex.charts.size()) * s * s;
-  return out;
+  const CountProblem problem(mesh, param, options);
+  return problem.counts([&](const Layout& l) { return std::vector<double>(l.mean_ratio.size(), double(s)); }).counts;
 }
 
 }  // namespace wq

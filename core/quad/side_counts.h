@@ -6,6 +6,18 @@
 // count. A long thin chart then gets few quads across and many along instead
 // of s x s slivers, and the total can be fitted to a quad-count target
 // without recomputing the charts.
+//
+// A chart with a flat corner (a node on a feature line or boundary from
+// which no diagonal enters the chart, so two of its sides meet at a straight
+// angle) is a triangle on the surface; gridded as a rectangle, its quads at
+// that corner have a 180-degree corner that no smoothing opens. Such a chart
+// is cut into three blocks around a centre instead: with P quads on the side
+// a-v before the flat corner v and R on the side v-b after it, the two
+// sides opposite get P + Q and R + Q, where Q (its corner rows) is the width
+// of the two blocks at v. Its opposite sides are then not tied, and the
+// counts of the classes meeting at it solve the two equations with integers
+// (least squares against the classes' targets, then rounded along the
+// equations). A triangle the equations cannot give Q >= 1 stays a grid.
 #include <cstdint>
 #include <vector>
 
@@ -14,21 +26,41 @@
 
 namespace wq {
 
-struct SideCounts {
-  std::vector<int> edge_count;  // per quasi-dual edge, >= 1
-  int64_t quads = 0;            // sum over charts of count(side 0) * count(side 1)
+struct SideCountOptions {
+  // A chart corner whose angle on the surface is at least this is flat; a
+  // chart with exactly one flat corner is cut into three blocks. Over 360:
+  // every chart is a grid.
+  double flat_corner_degrees = 165;
 };
+
+struct SideCounts {
+  std::vector<int> edge_count;   // per quasi-dual edge, >= 1
+  std::vector<int> flat_corner;  // per chart: the corner cut as a triangle's, or -1
+  std::vector<int> corner_rows;  // per chart with a flat corner: Q >= 1; else 0
+  int64_t quads = 0;             // over the charts: n0 * n1, or P Q + R Q + P R
+};
+
+// Per chart, the corner whose angle (the chart's triangle angles at the node
+// summed) is at least min_degrees when it is the only one; else -1.
+std::vector<int> flat_corners(const TriMesh& mesh, const ChartParameterization& param, double min_degrees);
+
+// Quads in chart c under counts.
+int64_t chart_quads(const ChartParameterization& param, const SideCounts& counts, int c);
 
 // Per class the rounded mean, over its (chart, side) occurrences, of
 // scale * (side length / the chart's domain extent along the side); at least
 // 1. With scale = s a chart as large as its domain gets s x s quads.
-SideCounts side_counts(const TriMesh& mesh, const ChartParameterization& param, double scale);
+SideCounts side_counts(const TriMesh& mesh, const ChartParameterization& param, double scale,
+                       const SideCountOptions& options = {});
 
 // The counts whose total is closest to target_quads (scale found by
 // bisection; the total only grows with the scale).
-SideCounts fit_side_counts(const TriMesh& mesh, const ChartParameterization& param, int64_t target_quads);
+SideCounts fit_side_counts(const TriMesh& mesh, const ChartParameterization& param, int64_t target_quads,
+                           const SideCountOptions& options = {});
 
-// Every edge s: the uniform subdivision of the paper.
-SideCounts uniform_side_counts(const ChartParameterization& param, int s);
+// Every edge s: the uniform subdivision of the paper; the classes at a
+// triangle chart as near s as its equations allow.
+SideCounts uniform_side_counts(const TriMesh& mesh, const ChartParameterization& param, int s,
+                               const SideCountOptions& options = {});
 
 }  // namespace wq

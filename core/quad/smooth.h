@@ -12,8 +12,9 @@
 // points that would make each of its quads a parallelogram, and keeps only a
 // move that raises its worst corner. The points of quads still folded after
 // that search around themselves for fewer folded quads, then a better worst
-// corner (fandisk at 2000 quads: 17 -> 10 folded, 3holes 11 -> 8). Most
-// that stay have a 180-degree chart corner, which no move of the grid opens.
+// corner (fandisk at 2000 quads: 17 -> 10 folded, 3holes 11 -> 8). A
+// 180-degree chart corner no move of the grid opens; side_counts.h cuts
+// such charts into blocks instead.
 #include <array>
 #include <cstdint>
 #include <vector>

@@ -8,7 +8,9 @@
 
 #include "core/common/errors.h"
 #include "core/quad/extract.h"
+#include "core/quad/scaled_jacobian.h"
 #include "core/quad/side_counts.h"
+#include "core/mesh/primitives.h"
 #include "param/hand_complex.h"
 
 namespace wq {
@@ -24,7 +26,7 @@ ChartParameterization param_of(const HandCase& hc) {
 QuadResult extract(const HandCase& hc, const ChartParameterization& p, const SideCounts& c) {
   StageContext ctx;
   QuadOptions qo;
-  qo.edge_counts = c.edge_count;
+  qo.counts = c;
   return extract_quads(hc.surface, hc.fields, p, qo, ctx);
 }
 
@@ -111,7 +113,7 @@ TEST(SideCounts, FitRoundsStripsOneAtATimeBetweenTheTotalsOfOneScale) {
 TEST(SideCounts, UniformIsThePapersSubdivision) {
   HandCase hc = testing::make_grid_case(40, 40, 1.0, 1.0, 5, 8, 0.2, 0.125);
   const ChartParameterization p = param_of(hc);
-  const SideCounts c = uniform_side_counts(p, 2);
+  const SideCounts c = uniform_side_counts(hc.surface.mesh, p, 2);
   EXPECT_EQ(c.quads, 160);
   const QuadResult r = extract(hc, p, c);
   EXPECT_EQ(r.mesh.n_faces(), 160u);
@@ -121,14 +123,175 @@ TEST(SideCounts, UniformIsThePapersSubdivision) {
 TEST(SideCounts, ExtractRefusesCountsThatDisagreeAcrossAChart) {
   HandCase hc = testing::make_grid_case(40, 40, 1.0, 1.0, 5, 8, 0.2, 0.125);
   const ChartParameterization p = param_of(hc);
-  SideCounts c = uniform_side_counts(p, 2);
+  SideCounts c = uniform_side_counts(hc.surface.mesh, p, 2);
   c.edge_count[p.complex.charts[0].sides[0]] = 3;
   EXPECT_THROW(extract(hc, p, c), InvalidInput);
-  c = uniform_side_counts(p, 2);
+  c = uniform_side_counts(hc.surface.mesh, p, 2);
   c.edge_count.pop_back();
   EXPECT_THROW(extract(hc, p, c), InvalidInput);
   EXPECT_THROW(side_counts(hc.surface.mesh, p, 0.0), InvalidInput);
   EXPECT_THROW(fit_side_counts(hc.surface.mesh, p, 0), InvalidInput);
+}
+
+// The unit square's grid (diagonals along y = x), cut into convex charts
+// given by their corners (CCW); the faces of the lower-right triangle only
+// when `lower_only`. Sides between consecutive corners follow the grid's
+// straight mesh paths.
+HandCase polygon_case(int n, const std::vector<std::array<Eigen::Vector3d, 4>>& charts, bool lower_only) {
+  HandCase hc;
+  const TriMesh grid = make_grid(n, n, 1.0, 1.0, false);
+  std::vector<Eigen::Vector3d> pts;
+  std::vector<std::array<int, 3>> tris;
+  std::map<int, int> index;
+  for (auto f : grid.faces()) {
+    std::array<int, 3> t{};
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    int k = 0;
+    for (auto v : grid.fv_range(f)) centre += to_eigen(grid.point(v)) / 3.0, t[k++] = v.idx();
+    if (lower_only && centre.y() > centre.x()) continue;
+    for (int& v : t) {
+      auto [it, added] = index.emplace(v, static_cast<int>(pts.size()));
+      if (added) pts.push_back(to_eigen(grid.point(grid.vertex_handle(v))));
+      v = it->second;
+    }
+    tris.push_back(t);
+  }
+  hc.surface = surface_as_is(mesh_from_triangles(pts, tris));
+  const TriMesh& m = hc.surface.mesh;
+  QuasiDualComplex& qd = hc.complex;
+  std::map<int, int> node_of_vertex;
+  auto node = [&](const Eigen::Vector3d& p) {
+    const int v = testing::find_vertex(m, p);
+    auto [it, added] = node_of_vertex.emplace(v, static_cast<int>(qd.nodes.size()));
+    if (added) {
+      QuasiDualNode nd;
+      nd.vertex = v;
+      nd.is_maximum = qd.nodes.size() % 2 == 0;
+      qd.nodes.push_back(nd);
+    }
+    return it->second;
+  };
+  std::map<std::pair<int, int>, int> edge_of;
+  qd.face_chart.assign(m.n_faces(), -1);
+  for (const auto& corners : charts) {
+    Chart ch;
+    for (int k = 0; k < 4; ++k) ch.corners[k] = node(corners[k]);
+    for (int k = 0; k < 4; ++k) {
+      const int a = ch.corners[k], b = ch.corners[(k + 1) % 4];
+      auto it = edge_of.find({std::min(a, b), std::max(a, b)});
+      if (it == edge_of.end()) {
+        QuasiDualEdge e;
+        e.from = a;
+        e.to = b;
+        e.vertices = testing::segment_path(m, corners[k], corners[(k + 1) % 4]);
+        it = edge_of.emplace(std::make_pair(std::min(a, b), std::max(a, b)), static_cast<int>(qd.edges.size())).first;
+        qd.edges.push_back(e);
+      }
+      ch.sides[k] = it->second;
+      ch.reversed[k] = qd.edges[it->second].from != a;
+    }
+    qd.charts.push_back(ch);
+  }
+  for (auto f : m.faces()) {
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    for (auto v : m.fv_range(f)) centre += to_eigen(m.point(v)) / 3.0;
+    for (size_t c = 0; c < charts.size(); ++c) {
+      bool inside = true;
+      for (int k = 0; k < 4; ++k) {
+        const Eigen::Vector3d e = charts[c][(k + 1) % 4] - charts[c][k], d = centre - charts[c][k];
+        inside = inside && e.x() * d.y() - e.y() * d.x() >= 0;
+      }
+      if (!inside) continue;
+      qd.charts[c].faces.push_back(f.idx());
+      qd.face_chart[f.idx()] = static_cast<int>(c);
+      break;
+    }
+  }
+  for (auto e : m.edges())
+    if (m.is_boundary(e))
+      for (auto& qe : qd.edges)
+        if (std::count(qe.vertices.begin(), qe.vertices.end(), e.v0().idx()) &&
+            std::count(qe.vertices.begin(), qe.vertices.end(), e.v1().idx()))
+          qe.on_feature = true;
+  testing::set_frames(
+      m, hc.fields, [](const Eigen::Vector3d&, const Eigen::Vector3d&) { return Eigen::Vector3d(1, 0, 0); }, 0.25,
+      0.25);
+  return hc;
+}
+
+double worst_scaled_jacobian(const QuadMesh& m) {
+  double worst = 1;
+  for (auto fh : m.faces()) {
+    std::array<Eigen::Vector3d, 4> q;
+    int k = 0;
+    for (auto v : m.fv_range(fh)) q[k++] = to_eigen(m.point(v));
+    worst = std::min(worst, scaled_jacobian(q));
+  }
+  return worst;
+}
+
+// Valence of the output vertex nearest p (an inner node moves in the smoothing).
+int valence_at(const QuadMesh& m, const Eigen::Vector3d& p) {
+  double best = 1e300;
+  int valence = -1;
+  for (auto v : m.vertices())
+    if ((to_eigen(m.point(v)) - p).norm() < best)
+      best = (to_eigen(m.point(v)) - p).norm(), valence = static_cast<int>(m.valence(v));
+  return valence;
+}
+
+TEST(SideCounts, AChartWithAFlatCornerIsCutIntoThreeBlocksAroundACentre) {
+  // The triangle (0,0), (1,0), (1,1) as one chart whose fourth corner is the
+  // midpoint of its hypotenuse: gridded as a rectangle, the quad there has a
+  // straight corner. Cut, the sides opposite the flat corner get P + Q and
+  // R + Q quads, the blocks meet at a centre of valence 3, and no corner folds.
+  const Eigen::Vector3d x(0, 0, 0), a(1, 0, 0), b(1, 1, 0), v(0.5, 0.5, 0);
+  HandCase hc = polygon_case(16, {{x, a, b, v}}, true);
+  const ChartParameterization p = param_of(hc);
+  EXPECT_EQ(flat_corners(hc.surface.mesh, p, 165), std::vector<int>{3});
+  for (int s : {2, 3, 4}) {
+    const SideCounts c = uniform_side_counts(hc.surface.mesh, p, s);
+    ASSERT_EQ(c.flat_corner, std::vector<int>{3});
+    const Chart& ch = p.complex.charts[0];
+    const int P = c.edge_count[ch.sides[2]], R = c.edge_count[ch.sides[3]], Q = c.corner_rows[0];
+    EXPECT_GE(Q, 1);
+    EXPECT_EQ(c.edge_count[ch.sides[0]], P + Q);  // x-a, across from b-v
+    EXPECT_EQ(c.edge_count[ch.sides[1]], R + Q);  // a-b, across from v-x
+    EXPECT_EQ(c.quads, P * Q + R * Q + P * R);
+    const QuadResult r = extract(hc, p, c);
+    EXPECT_EQ(r.mesh.n_faces(), static_cast<size_t>(c.quads)) << "s " << s;
+    EXPECT_EQ(r.mesh.n_vertices() - r.mesh.n_edges() + r.mesh.n_faces(), 1u);
+    EXPECT_GT(worst_scaled_jacobian(r.mesh), 0.3) << "s " << s;
+    EXPECT_EQ(valence_at(r.mesh, v), 3) << "s " << s;  // two boundary edges and the cut to the centre
+    int valence3_inside = 0;
+    for (auto vh : r.mesh.vertices()) valence3_inside += !r.mesh.is_boundary(vh) && r.mesh.valence(vh) == 3;
+    EXPECT_EQ(valence3_inside, 1) << "s " << s;
+  }
+  // Gridded as a rectangle instead, the corner at v is straight.
+  SideCountOptions grid_only;
+  grid_only.flat_corner_degrees = 400;
+  const SideCounts g = uniform_side_counts(hc.surface.mesh, p, 2, grid_only);
+  EXPECT_EQ(g.flat_corner, std::vector<int>{-1});
+  EXPECT_LT(worst_scaled_jacobian(extract(hc, p, g).mesh), 0.05);
+}
+
+TEST(SideCounts, TwoTrianglesSharingTheirFlatCornerMakeItRegular) {
+  // The unit square cut along its diagonal into two charts whose flat corner
+  // is the centre: a node between two charts only (valence 2). Both are cut;
+  // the centre gets valence 4, and the fit still lands near the target.
+  const Eigen::Vector3d o(0, 0, 0), a(1, 0, 0), b(1, 1, 0), d(0, 1, 0), v(0.5, 0.5, 0);
+  HandCase hc = polygon_case(16, {{o, a, b, v}, {o, v, b, d}}, false);
+  const ChartParameterization p = param_of(hc);
+  EXPECT_EQ(flat_corners(hc.surface.mesh, p, 165), (std::vector<int>{3, 1}));
+  for (int64_t target : {20, 60, 200}) {
+    const SideCounts c = fit_side_counts(hc.surface.mesh, p, target);
+    ASSERT_EQ(c.flat_corner, (std::vector<int>{3, 1}));
+    EXPECT_LE(std::llabs(c.quads - target), target / 4) << "target " << target;
+    const QuadResult r = extract(hc, p, c);
+    EXPECT_EQ(r.mesh.n_faces(), static_cast<size_t>(c.quads));
+    EXPECT_GT(worst_scaled_jacobian(r.mesh), 0.3) << "target " << target;
+    EXPECT_EQ(valence_at(r.mesh, v), 4) << "target " << target;
+  }
 }
 
 }  // namespace
