@@ -81,7 +81,7 @@ Layout layout_of(const ChartParameterization& param, const std::vector<double>& 
 struct Solution {
   std::vector<int> class_count;
   std::vector<int> corner_rows;    // per chart
-  std::vector<int> failed_charts;  // triangles whose equations give no Q >= 1
+  std::vector<int> failed_charts;  // triangles whose equations gave no Q >= 1
 };
 
 // Integer counts near the targets: each class on its own is its rounded
@@ -140,8 +140,8 @@ Solution solve_counts(const ChartParameterization& param, const Layout& layout, 
     rows[2 * t + 1][v[3]] += 1, rows[2 * t + 1][v[1]] -= 1, rows[2 * t + 1][nk + t] -= 1;
   }
   // Continuous least squares with the bounds z >= 1 held by an active set:
-  // a variable below 1 is pinned to 1 (a row z_j = 1) and the rest solved
-  // again. z = z0 - W^-1 C^T (C W^-1 C^T)^+ (C z0 - d).
+  // the variable lowest below 1 is pinned to 1 (a row z_j = 1) and the rest
+  // solved again. z = z0 - W^-1 C^T (C W^-1 C^T)^+ (C z0 - d).
   Eigen::VectorXd z_real = z0;
   for (int round = 0; round <= n; ++round) {
     const int mr = static_cast<int>(rows.size());
@@ -354,14 +354,35 @@ SideCounts side_counts(const TriMesh& mesh, const ChartParameterization& param, 
 SideCounts fit_side_counts(const TriMesh& mesh, const ChartParameterization& param, int64_t target_quads,
                            const SideCountOptions& options) {
   if (target_quads < 1) throw InvalidInput("quads: the quad-count target must be at least 1");
-  const CountProblem problem(mesh, param, options);
-  auto at = [&](double scale) { return problem.counts([&](const Layout& l) { return scaled_targets(l, scale); }); };
+  // The scale is bisected on the grid layout (no chart cut, one rounding
+  // per class: fast); the cut charts then change the total by a few quads
+  // each.
+  SideCountOptions grid_only = options;
+  grid_only.flat_corner_degrees = std::numeric_limits<double>::infinity();
+  const CountProblem grid(mesh, param, grid_only);
+  auto grid_total = [&](double scale) {
+    return grid.counts([&](const Layout& l) { return scaled_targets(l, scale); }).counts.quads;
+  };
   // Bracket: at lo the total is below the target (or every count is 1).
   double lo = 0, hi = 1;
-  while (at(hi).counts.quads < target_quads && hi < 1e6) hi *= 2;
+  while (grid_total(hi) < target_quads && hi < 1e6) hi *= 2;
   for (int it = 0; it < 60; ++it) {
     const double mid = 0.5 * (lo + hi);
-    (at(mid).counts.quads < target_quads ? lo : hi) = mid;
+    (grid_total(mid) < target_quads ? lo : hi) = mid;
+  }
+  const CountProblem problem(mesh, param, options);
+  auto at = [&](double scale) { return problem.counts([&](const Layout& l) { return scaled_targets(l, scale); }); };
+  // A few steps scale the cut layout's total onto the target (quads grow
+  // with the square of the scale); the closest total is kept.
+  Counted base = at(lo);
+  for (int step = 0; step < 4 && lo > 0; ++step) {
+    const int64_t total = base.counts.quads;
+    if (total <= 0 || std::llabs(total - target_quads) * 50 <= target_quads) break;
+    const double next = lo * std::sqrt(static_cast<double>(target_quads) / static_cast<double>(total));
+    Counted tried = at(next);
+    if (std::llabs(tried.counts.quads - target_quads) >= std::llabs(total - target_quads)) break;
+    lo = next;
+    base = std::move(tried);
   }
   // One scale rounds every class at once, and a class whose strip crosses
   // many charts moves the total by hundreds of quads where it flips (fandisk
@@ -369,7 +390,6 @@ SideCounts fit_side_counts(const TriMesh& mesh, const ChartParameterization& par
   // at a time, those nearest to rounding up first, while that brings the
   // total closer to the target. Classes at triangle charts keep their
   // solved counts (their equations tie them).
-  Counted base = at(lo);
   const Layout& layout = base.layout;
   std::vector<int> count = base.solution.class_count;
   const auto& charts = param.complex.charts;
