@@ -294,8 +294,6 @@ class CountProblem {
     return out;
   }
 
-  const ChartParameterization& param() const { return param_; }
-
  private:
   const ChartParameterization& param_;
   std::vector<double> length_;

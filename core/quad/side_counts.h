@@ -53,8 +53,9 @@ int64_t chart_quads(const ChartParameterization& param, const SideCounts& counts
 SideCounts side_counts(const TriMesh& mesh, const ChartParameterization& param, double scale,
                        const SideCountOptions& options = {});
 
-// The counts whose total is closest to target_quads (scale found by
-// bisection; the total only grows with the scale).
+// The counts whose total is closest to target_quads: the scale bisected on
+// the grid layout (its total only grows with the scale), then stepped so the
+// cut layout's total comes closest, then single strips rounded up.
 SideCounts fit_side_counts(const TriMesh& mesh, const ChartParameterization& param, int64_t target_quads,
                            const SideCountOptions& options = {});
 
