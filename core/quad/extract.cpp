@@ -245,7 +245,6 @@ QuadResult extract_quads(const Surface& surface, const FieldResult& /*fields*/,
   std::vector<int> quad_chart;
   quads.reserve(total);
   std::vector<int> grid;
-  std::unique_ptr<ChartTopology> topo;  // for triangle charts
   for (size_t c = 0; c < nc; ++c) {
     if ((c & 255) == 0) {
       ctx.check_cancelled();
@@ -259,8 +258,7 @@ QuadResult extract_quads(const Surface& surface, const FieldResult& /*fields*/,
     std::array<Vec2, 4> corner_at{Vec2(0, 0), Vec2(d.width, 0), Vec2(d.width, d.height), Vec2(0, d.height)};
     std::unique_ptr<ChartLocator> locator;
     if (flat >= 0) {
-      if (!topo) topo = std::make_unique<ChartTopology>(analyze_charts(mesh, qd));
-      TriangleChartMap tm = triangle_chart_map(mesh, *topo, param, static_cast<int>(c), flat);
+      TriangleChartMap tm = triangle_chart_map(mesh, param, static_cast<int>(c), flat);
       corner_at = tm.corner;
       locator = std::make_unique<ChartLocator>(std::move(tm.face_uv), std::move(tm.faces));
     }

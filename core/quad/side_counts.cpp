@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
-#include <limits>
 #include <numeric>
 
 #include <Eigen/Dense>
@@ -248,6 +247,12 @@ Solution solve_counts(const ChartParameterization& param, const Layout& layout, 
   return out;
 }
 
+std::vector<double> scaled_targets(const Layout& layout, double scale) {
+  std::vector<double> t(layout.mean_ratio.size());
+  for (size_t cl = 0; cl < t.size(); ++cl) t[cl] = std::min(scale * layout.mean_ratio[cl], 1e6);
+  return t;
+}
+
 // Counts from per-class targets; a triangle whose equations fail is gridded
 // again (its opposite sides tied) and the rest solved anew.
 struct Counted {
@@ -267,6 +272,19 @@ class CountProblem {
     length_.resize(qd.edges.size());
     for (size_t e = 0; e < qd.edges.size(); ++e) length_[e] = path_length(mesh, qd.edges[e]);
     flat_ = flat_corners(mesh, param, options.flat_corner_degrees);
+    grid_ = layout_of(param, length_, std::vector<int>(qd.charts.size(), -1));
+  }
+
+  // Quads of the grid layout (no chart cut) at per-class counts round(scale
+  // * mean ratio): what the fit bisects.
+  int64_t grid_quads_at(double scale) const {
+    const std::vector<double> target = scaled_targets(grid_, scale);
+    std::vector<int> count(target.size());
+    for (size_t cl = 0; cl < target.size(); ++cl) count[cl] = std::max(1, static_cast<int>(std::lround(target[cl])));
+    int64_t quads = 0;
+    for (const Chart& ch : param_.complex.charts)
+      quads += int64_t(count[grid_.class_of_edge[ch.sides[0]]]) * count[grid_.class_of_edge[ch.sides[1]]];
+    return quads;
   }
 
   Counted counts(const std::function<std::vector<double>(const Layout&)>& targets) const {
@@ -298,13 +316,8 @@ class CountProblem {
   const ChartParameterization& param_;
   std::vector<double> length_;
   std::vector<int> flat_;
+  Layout grid_;
 };
-
-std::vector<double> scaled_targets(const Layout& layout, double scale) {
-  std::vector<double> t(layout.mean_ratio.size());
-  for (size_t cl = 0; cl < t.size(); ++cl) t[cl] = std::min(scale * layout.mean_ratio[cl], 1e6);
-  return t;
-}
 
 }  // namespace
 
@@ -355,20 +368,14 @@ SideCounts fit_side_counts(const TriMesh& mesh, const ChartParameterization& par
   // The scale is bisected on the grid layout (no chart cut, one rounding
   // per class: fast); the cut charts then change the total by a few quads
   // each.
-  SideCountOptions grid_only = options;
-  grid_only.flat_corner_degrees = std::numeric_limits<double>::infinity();
-  const CountProblem grid(mesh, param, grid_only);
-  auto grid_total = [&](double scale) {
-    return grid.counts([&](const Layout& l) { return scaled_targets(l, scale); }).counts.quads;
-  };
+  const CountProblem problem(mesh, param, options);
   // Bracket: at lo the total is below the target (or every count is 1).
   double lo = 0, hi = 1;
-  while (grid_total(hi) < target_quads && hi < 1e6) hi *= 2;
+  while (problem.grid_quads_at(hi) < target_quads && hi < 1e6) hi *= 2;
   for (int it = 0; it < 60; ++it) {
     const double mid = 0.5 * (lo + hi);
-    (grid_total(mid) < target_quads ? lo : hi) = mid;
+    (problem.grid_quads_at(mid) < target_quads ? lo : hi) = mid;
   }
-  const CountProblem problem(mesh, param, options);
   auto at = [&](double scale) { return problem.counts([&](const Layout& l) { return scaled_targets(l, scale); }); };
   // A few steps scale the cut layout's total onto the target (quads grow
   // with the square of the scale); the closest total is kept.

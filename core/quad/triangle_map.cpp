@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <unordered_map>
 
 #include "core/common/errors.h"
 #include "core/field/geometry.h"
@@ -12,8 +13,8 @@ namespace wq {
 
 using Vec2 = Eigen::Vector2d;
 
-TriangleChartMap triangle_chart_map(const TriMesh& mesh, const ChartTopology& topo,
-                                    const ChartParameterization& param, int chart, int flat_corner) {
+TriangleChartMap triangle_chart_map(const TriMesh& mesh, const ChartParameterization& param, int chart,
+                                    int flat_corner) {
   const QuasiDualComplex& qd = param.complex;
   const Chart& ch = qd.charts[chart];
   TriangleChartMap out;
@@ -32,32 +33,28 @@ TriangleChartMap triangle_chart_map(const TriMesh& mesh, const ChartTopology& to
   out.corner[kb] = Vec2(ab, 0);
   out.corner[kx] = Vec2(along, apex);
 
-  // Fixed positions: nodes at their corners, side vertices by lambda.
-  auto boundary_uv = [&](int v, Vec2& uv) {
-    const VertexRole& r = topo.role[v];
-    for (int k = 0; k < 4; ++k) {
-      if (r.node >= 0 && ch.corners[k] == r.node) {
-        uv = out.corner[k];
-        return true;
-      }
-      if (r.edge >= 0 && ch.sides[k] == r.edge) {
-        const double l = param.edge_lambda[r.edge][r.index];
-        const double t = ch.reversed[k] ? 1.0 - l : l;
-        uv = out.corner[k] + t * (out.corner[(k + 1) & 3] - out.corner[k]);
-        return true;
-      }
+  // Fixed positions: side vertices by lambda, nodes at their corners.
+  std::unordered_map<int, Vec2> fixed;
+  for (int k = 0; k < 4; ++k) {
+    const int e = ch.sides[k];
+    const auto& vs = qd.edges[e].vertices;
+    for (size_t i = 1; i + 1 < vs.size(); ++i) {
+      const double l = param.edge_lambda[e][i];
+      const double t = ch.reversed[k] ? 1.0 - l : l;
+      fixed[vs[i]] = out.corner[k] + t * (out.corner[(k + 1) & 3] - out.corner[k]);
     }
-    return false;
-  };
-  for (auto f : mesh.faces())
-    if (topo.face_chart[f.idx()] == chart) out.faces.push_back(f.idx());
-  std::vector<int> index(mesh.n_vertices(), -1), interior;
+  }
+  for (int k = 0; k < 4; ++k) fixed[qd.nodes[ch.corners[k]].vertex] = out.corner[k];
+  // Every other vertex of the chart's faces is inside it (the chart is a
+  // disk bounded by its sides).
+  out.faces = ch.faces;
+  std::sort(out.faces.begin(), out.faces.end());
+  std::unordered_map<int, int> index;
+  std::vector<int> interior;
   for (int f : out.faces)
     for (auto v : mesh.fv_range(mesh.face_handle(f)))
-      if (topo.role[v.idx()].chart == chart && index[v.idx()] < 0) {
-        index[v.idx()] = static_cast<int>(interior.size());
+      if (!fixed.count(v.idx()) && index.emplace(v.idx(), static_cast<int>(interior.size())).second)
         interior.push_back(v.idx());
-      }
   const int n = static_cast<int>(interior.size());
   std::vector<Vec2> uv_of(n);
   if (n > 0) {
@@ -69,12 +66,11 @@ TriangleChartMap triangle_chart_map(const TriMesh& mesh, const ChartTopology& to
       double diag = 0;
       for (auto [k, wk] : w) {
         diag += wk;
-        Vec2 b;
-        if (index[k] >= 0) {
-          trip.emplace_back(row, index[k], -wk);
-        } else if (boundary_uv(k, b)) {
-          rhs(row, 0) += wk * b.x();
-          rhs(row, 1) += wk * b.y();
+        if (const auto it = index.find(k); it != index.end()) {
+          trip.emplace_back(row, it->second, -wk);
+        } else if (const auto b = fixed.find(k); b != fixed.end()) {
+          rhs(row, 0) += wk * b->second.x();
+          rhs(row, 1) += wk * b->second.y();
         } else {
           throw NumericalFailure("quads: vertex " + std::to_string(k) + " next to chart " + std::to_string(chart) +
                                  " is neither inside it nor on its sides");
@@ -91,12 +87,8 @@ TriangleChartMap triangle_chart_map(const TriMesh& mesh, const ChartTopology& to
   for (size_t i = 0; i < out.faces.size(); ++i) {
     int k = 0;
     for (auto v : mesh.fv_range(mesh.face_handle(out.faces[i]))) {
-      Vec2& uv = out.face_uv[i][k++];
-      if (index[v.idx()] >= 0)
-        uv = uv_of[index[v.idx()]];
-      else if (!boundary_uv(v.idx(), uv))
-        throw NumericalFailure("quads: vertex " + std::to_string(v.idx()) + " of chart " + std::to_string(chart) +
-                               " is neither inside it nor on its sides");
+      const auto it = index.find(v.idx());
+      out.face_uv[i][k++] = it != index.end() ? uv_of[it->second] : fixed.at(v.idx());
     }
   }
   return out;

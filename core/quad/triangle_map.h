@@ -13,7 +13,6 @@
 
 #include "core/mesh/surface.h"
 #include "core/param/chart_param.h"
-#include "core/param/chart_topology.h"
 
 namespace wq {
 
@@ -23,7 +22,7 @@ struct TriangleChartMap {
   std::vector<std::array<Eigen::Vector2d, 3>> face_uv;  // per entry of faces, in fv_range order
 };
 
-TriangleChartMap triangle_chart_map(const TriMesh& mesh, const ChartTopology& topo,
-                                    const ChartParameterization& param, int chart, int flat_corner);
+TriangleChartMap triangle_chart_map(const TriMesh& mesh, const ChartParameterization& param, int chart,
+                                    int flat_corner);
 
 }  // namespace wq

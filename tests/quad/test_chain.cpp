@@ -8,10 +8,10 @@
 #include "core/mesh/primitives.h"
 #include "core/msc/quasi_dual.h"
 #include "core/quad/extract.h"
-#include "core/quad/scaled_jacobian.h"
 #include "core/wave/wave.h"
 #include "msc/msc_test_util.h"
 #include "param/hand_complex.h"
+#include "quad/quad_checks.h"
 
 namespace wq {
 namespace {
@@ -215,14 +215,8 @@ TEST(Chain, SubdividedLayoutGivesAClosedQuadMesh) {
   qo.subdivision = 2;
   const QuadResult quads = extract_quads(surface, fields, param, qo, ctx);
   EXPECT_EQ(quads.mesh.n_faces(), 4 * param.domains.size());
-  double worst = 1;
-  for (auto f : quads.mesh.faces()) {
-    ASSERT_EQ(quads.mesh.valence(f), 4u);
-    std::array<Eigen::Vector3d, 4> corner;
-    int k = 0;
-    for (auto v : quads.mesh.fv_range(f)) corner[k++] = to_eigen(quads.mesh.point(v));
-    worst = std::min(worst, scaled_jacobian(corner));
-  }
+  for (auto f : quads.mesh.faces()) ASSERT_EQ(quads.mesh.valence(f), 4u);
+  const double worst = testing::worst_scaled_jacobian(quads.mesh);
   EXPECT_GT(worst, 0);
   std::printf("%zu charts (%zu before, %zu invalid), %d sides split, %zu quads, worst scaled Jacobian %.3f\n",
               q.charts.size(), plain.charts.size(), plain.invalid_regions.size(), q.split_sides,

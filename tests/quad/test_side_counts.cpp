@@ -8,15 +8,16 @@
 
 #include "core/common/errors.h"
 #include "core/quad/extract.h"
-#include "core/quad/scaled_jacobian.h"
 #include "core/quad/side_counts.h"
 #include "core/mesh/primitives.h"
 #include "param/hand_complex.h"
+#include "quad/quad_checks.h"
 
 namespace wq {
 namespace {
 
 using testing::HandCase;
+using testing::worst_scaled_jacobian;
 
 ChartParameterization param_of(const HandCase& hc) {
   StageContext ctx;
@@ -217,17 +218,6 @@ HandCase polygon_case(int n, const std::vector<std::array<Eigen::Vector3d, 4>>& 
       m, hc.fields, [](const Eigen::Vector3d&, const Eigen::Vector3d&) { return Eigen::Vector3d(1, 0, 0); }, 0.25,
       0.25);
   return hc;
-}
-
-double worst_scaled_jacobian(const QuadMesh& m) {
-  double worst = 1;
-  for (auto fh : m.faces()) {
-    std::array<Eigen::Vector3d, 4> q;
-    int k = 0;
-    for (auto v : m.fv_range(fh)) q[k++] = to_eigen(m.point(v));
-    worst = std::min(worst, scaled_jacobian(q));
-  }
-  return worst;
 }
 
 // Valence of the output vertex nearest p (an inner node moves in the smoothing).
