@@ -253,6 +253,10 @@ std::vector<double> scaled_targets(const Layout& layout, double scale) {
   return t;
 }
 
+// Which flat-corner charts are cut: all whose equations have a solution;
+// of those, only the ones at which no strip strays far from its target; none.
+enum class Cuts { All, NearTargets, None };
+
 // Counts from per-class targets; a triangle whose equations fail is gridded
 // again (its opposite sides tied) and the rest solved anew.
 struct Counted {
@@ -272,6 +276,7 @@ class CountProblem {
     length_.resize(qd.edges.size());
     for (size_t e = 0; e < qd.edges.size(); ++e) length_[e] = path_length(mesh, qd.edges[e]);
     flat_ = flat_corners(mesh, param, options.flat_corner_degrees);
+    max_deviation_ = options.max_strip_deviation;
     grid_ = layout_of(param, length_, std::vector<int>(qd.charts.size(), -1));
   }
 
@@ -287,18 +292,42 @@ class CountProblem {
     return quads;
   }
 
-  Counted counts(const std::function<std::vector<double>(const Layout&)>& targets) const {
-    std::vector<int> flat = flat_;
+  Counted counts(const std::function<std::vector<double>(const Layout&)>& targets, Cuts cuts) const {
+    std::vector<int> flat = cuts == Cuts::None ? std::vector<int>(flat_.size(), -1) : flat_;
     for (;;) {
       Counted out;
       out.layout = layout_of(param_, length_, flat);
-      out.solution = solve_counts(param_, out.layout, targets(out.layout));
+      const std::vector<double> target = targets(out.layout);
+      out.solution = solve_counts(param_, out.layout, target);
+      if (out.solution.failed_charts.empty() && cuts == Cuts::NearTargets)
+        out.solution.failed_charts = strayed_cuts(out, target);
       if (out.solution.failed_charts.empty()) {
         out.counts = counts_of(out.layout, out.solution.class_count, out.solution.corner_rows);
         return out;
       }
       for (int c : out.solution.failed_charts) flat[c] = -1;
     }
+  }
+
+  // The cut charts at which a strip's count strayed from its target by more
+  // than max_strip_deviation of it (at least one quad). Cuts in a row along
+  // a strip each add their corner rows to it, and closed strips through
+  // several of them push their counts far from the sizes (igea at 2000
+  // quads: 56 cuts took the solved total from 1864 to 4472).
+  std::vector<int> strayed_cuts(const Counted& c, const std::vector<double>& target) const {
+    std::vector<int> strayed;
+    const auto& charts = param_.complex.charts;
+    for (size_t ch = 0; ch < charts.size(); ++ch) {
+      if (c.layout.flat[ch] < 0) continue;
+      for (int e : charts[ch].sides) {
+        const int cl = c.layout.class_of_edge[e];
+        if (std::abs(c.solution.class_count[cl] - target[cl]) > std::max(1.0, max_deviation_ * target[cl])) {
+          strayed.push_back(static_cast<int>(ch));
+          break;
+        }
+      }
+    }
+    return strayed;
   }
 
   SideCounts counts_of(const Layout& layout, const std::vector<int>& class_count,
@@ -316,6 +345,7 @@ class CountProblem {
   const ChartParameterization& param_;
   std::vector<double> length_;
   std::vector<int> flat_;
+  double max_deviation_ = 0.5;
   Layout grid_;
 };
 
@@ -359,7 +389,7 @@ SideCounts side_counts(const TriMesh& mesh, const ChartParameterization& param, 
   if (!(scale > 0) || !std::isfinite(scale))
     throw InvalidInput("quads: the side-count scale must be positive, got " + std::to_string(scale));
   const CountProblem problem(mesh, param, options);
-  return problem.counts([&](const Layout& l) { return scaled_targets(l, scale); }).counts;
+  return problem.counts([&](const Layout& l) { return scaled_targets(l, scale); }, Cuts::All).counts;
 }
 
 SideCounts fit_side_counts(const TriMesh& mesh, const ChartParameterization& param, int64_t target_quads,
@@ -376,18 +406,34 @@ SideCounts fit_side_counts(const TriMesh& mesh, const ChartParameterization& par
     const double mid = 0.5 * (lo + hi);
     (problem.grid_quads_at(mid) < target_quads ? lo : hi) = mid;
   }
-  auto at = [&](double scale) { return problem.counts([&](const Layout& l) { return scaled_targets(l, scale); }); };
   // A few steps scale the cut layout's total onto the target (quads grow
   // with the square of the scale); the closest total is kept.
-  Counted base = at(lo);
-  for (int step = 0; step < 4 && lo > 0; ++step) {
-    const int64_t total = base.counts.quads;
-    if (total <= 0 || std::llabs(total - target_quads) * 50 <= target_quads) break;
-    const double next = lo * std::sqrt(static_cast<double>(target_quads) / static_cast<double>(total));
-    Counted tried = at(next);
-    if (std::llabs(tried.counts.quads - target_quads) >= std::llabs(total - target_quads)) break;
-    lo = next;
-    base = std::move(tried);
+  auto miss = [&](const Counted& c) { return std::llabs(c.counts.quads - target_quads); };
+  auto fitted = [&](Cuts cuts) {
+    auto at = [&](double scale) {
+      return problem.counts([&](const Layout& l) { return scaled_targets(l, scale); }, cuts);
+    };
+    double scale = lo;
+    Counted base = at(scale);
+    for (int step = 0; step < 4 && scale > 0; ++step) {
+      const int64_t total = base.counts.quads;
+      if (total <= 0 || miss(base) * 50 <= target_quads) break;
+      const double next = scale * std::sqrt(static_cast<double>(target_quads) / static_cast<double>(total));
+      Counted tried = at(next);
+      if (miss(tried) >= miss(base)) break;
+      scale = next;
+      base = std::move(tried);
+    }
+    return base;
+  };
+  // Cuts along a strip add up, and no scale may bring the total back (igea
+  // at 2000 quads: 56 cuts gave 4026 at best): then the cuts at strips that
+  // strayed are gridded again, and last all.
+  Counted base = fitted(Cuts::All);
+  for (Cuts fewer : {Cuts::NearTargets, Cuts::None}) {
+    if (double(miss(base)) <= options.max_total_deviation * double(target_quads)) break;
+    Counted tried = fitted(fewer);
+    if (miss(tried) < miss(base)) base = std::move(tried);
   }
   // One scale rounds every class at once, and a class whose strip crosses
   // many charts moves the total by hundreds of quads where it flips (fandisk
@@ -437,7 +483,11 @@ SideCounts uniform_side_counts(const TriMesh& mesh, const ChartParameterization&
                                const SideCountOptions& options) {
   if (s < 1) throw InvalidInput("quads: subdivision must be at least 1, got " + std::to_string(s));
   const CountProblem problem(mesh, param, options);
-  return problem.counts([&](const Layout& l) { return std::vector<double>(l.mean_ratio.size(), double(s)); }).counts;
+  // The user's s is per chart side: a cut that pushes a strip past it is
+  // gridded again.
+  return problem.counts([&](const Layout& l) { return std::vector<double>(l.mean_ratio.size(), double(s)); },
+                        Cuts::NearTargets)
+      .counts;
 }
 
 }  // namespace wq

@@ -31,6 +31,14 @@ struct SideCountOptions {
   // chart with exactly one flat corner is cut into three blocks. Over 360:
   // every chart is a grid.
   double flat_corner_degrees = 165;
+  // Cuts along a strip add up their corner rows. A strip's count strays
+  // when it is more than max_strip_deviation of its target (at least one
+  // quad) from it. With s given, the cuts at which a strip strays are
+  // gridded again. The fit keeps every cut unless that leaves its total
+  // more than max_total_deviation (relative) from the target; then it
+  // grids the cuts where strips strayed, and if still off, all.
+  double max_strip_deviation = 0.5;
+  double max_total_deviation = 0.1;
 };
 
 struct SideCounts {
@@ -55,12 +63,14 @@ SideCounts side_counts(const TriMesh& mesh, const ChartParameterization& param, 
 
 // The counts whose total is closest to target_quads: the scale bisected on
 // the grid layout (its total only grows with the scale), then stepped so the
-// cut layout's total comes closest, then single strips rounded up.
+// cut layout's total comes closest (with fewer cuts when it stays more than
+// max_total_deviation off), then single strips rounded up.
 SideCounts fit_side_counts(const TriMesh& mesh, const ChartParameterization& param, int64_t target_quads,
                            const SideCountOptions& options = {});
 
 // Every edge s: the uniform subdivision of the paper; the classes at a
-// triangle chart as near s as its equations allow.
+// triangle chart as near s as its equations allow, and a triangle at which
+// a strip strays from s gridded.
 SideCounts uniform_side_counts(const TriMesh& mesh, const ChartParameterization& param, int s,
                                const SideCountOptions& options = {});
 

@@ -134,11 +134,19 @@ TEST(SideCounts, ExtractRefusesCountsThatDisagreeAcrossAChart) {
   EXPECT_THROW(fit_side_counts(hc.surface.mesh, p, 0), InvalidInput);
 }
 
-// The unit square's grid (diagonals along y = x), cut into convex charts
-// given by their corners (CCW); the faces of the lower-right triangle only
-// when `lower_only`. Sides between consecutive corners follow the grid's
-// straight mesh paths.
-HandCase polygon_case(int n, const std::vector<std::array<Eigen::Vector3d, 4>>& charts, bool lower_only) {
+// Whether p is inside (or on) the convex CCW polygon `corners`.
+bool inside_polygon(const std::array<Eigen::Vector3d, 4>& corners, const Eigen::Vector3d& p) {
+  for (int k = 0; k < 4; ++k) {
+    const Eigen::Vector3d e = corners[(k + 1) % 4] - corners[k], d = p - corners[k];
+    if (e.x() * d.y() - e.y() * d.x() < 0) return false;
+  }
+  return true;
+}
+
+// The faces of the unit square's grid (diagonals along y = x) inside the
+// given convex charts (corners CCW), each chart one of them. Sides between
+// consecutive corners follow the grid's straight mesh paths.
+HandCase polygon_case(int n, const std::vector<std::array<Eigen::Vector3d, 4>>& charts) {
   HandCase hc;
   const TriMesh grid = make_grid(n, n, 1.0, 1.0, false);
   std::vector<Eigen::Vector3d> pts;
@@ -149,7 +157,8 @@ HandCase polygon_case(int n, const std::vector<std::array<Eigen::Vector3d, 4>>& 
     Eigen::Vector3d centre = Eigen::Vector3d::Zero();
     int k = 0;
     for (auto v : grid.fv_range(f)) centre += to_eigen(grid.point(v)) / 3.0, t[k++] = v.idx();
-    if (lower_only && centre.y() > centre.x()) continue;
+    if (std::none_of(charts.begin(), charts.end(), [&](const auto& c) { return inside_polygon(c, centre); }))
+      continue;
     for (int& v : t) {
       auto [it, added] = index.emplace(v, static_cast<int>(pts.size()));
       if (added) pts.push_back(to_eigen(grid.point(grid.vertex_handle(v))));
@@ -197,12 +206,7 @@ HandCase polygon_case(int n, const std::vector<std::array<Eigen::Vector3d, 4>>& 
     Eigen::Vector3d centre = Eigen::Vector3d::Zero();
     for (auto v : m.fv_range(f)) centre += to_eigen(m.point(v)) / 3.0;
     for (size_t c = 0; c < charts.size(); ++c) {
-      bool inside = true;
-      for (int k = 0; k < 4; ++k) {
-        const Eigen::Vector3d e = charts[c][(k + 1) % 4] - charts[c][k], d = centre - charts[c][k];
-        inside = inside && e.x() * d.y() - e.y() * d.x() >= 0;
-      }
-      if (!inside) continue;
+      if (!inside_polygon(charts[c], centre)) continue;
       qd.charts[c].faces.push_back(f.idx());
       qd.face_chart[f.idx()] = static_cast<int>(c);
       break;
@@ -236,7 +240,7 @@ TEST(SideCounts, AChartWithAFlatCornerIsCutIntoThreeBlocksAroundACentre) {
   // straight corner. Cut, the sides opposite the flat corner get P + Q and
   // R + Q quads, the blocks meet at a centre of valence 3, and no corner folds.
   const Eigen::Vector3d x(0, 0, 0), a(1, 0, 0), b(1, 1, 0), v(0.5, 0.5, 0);
-  HandCase hc = polygon_case(16, {{x, a, b, v}}, true);
+  HandCase hc = polygon_case(16, {{x, a, b, v}});
   const ChartParameterization p = param_of(hc);
   EXPECT_EQ(flat_corners(hc.surface.mesh, p, 165), std::vector<int>{3});
   for (int s : {2, 3, 4}) {
@@ -268,19 +272,52 @@ TEST(SideCounts, AChartWithAFlatCornerIsCutIntoThreeBlocksAroundACentre) {
 TEST(SideCounts, TwoTrianglesSharingTheirFlatCornerMakeItRegular) {
   // The unit square cut along its diagonal into two charts whose flat corner
   // is the centre: a node between two charts only (valence 2). Both are cut;
-  // the centre gets valence 4, and the fit still lands near the target.
+  // the centre gets valence 4, and the fit still lands within 10 % of the
+  // target.
   const Eigen::Vector3d o(0, 0, 0), a(1, 0, 0), b(1, 1, 0), d(0, 1, 0), v(0.5, 0.5, 0);
-  HandCase hc = polygon_case(16, {{o, a, b, v}, {o, v, b, d}}, false);
+  HandCase hc = polygon_case(16, {{o, a, b, v}, {o, v, b, d}});
   const ChartParameterization p = param_of(hc);
   EXPECT_EQ(flat_corners(hc.surface.mesh, p, 165), (std::vector<int>{3, 1}));
-  for (int64_t target : {20, 60, 200}) {
+  for (int64_t target : {60, 200}) {
     const SideCounts c = fit_side_counts(hc.surface.mesh, p, target);
     ASSERT_EQ(c.flat_corner, (std::vector<int>{3, 1}));
-    EXPECT_LE(std::llabs(c.quads - target), target / 4) << "target " << target;
+    EXPECT_LE(std::llabs(c.quads - target), target / 10) << "target " << target;
     const QuadResult r = extract(hc, p, c);
     EXPECT_EQ(r.mesh.n_faces(), static_cast<size_t>(c.quads));
     EXPECT_GT(worst_scaled_jacobian(r.mesh), 0.3) << "target " << target;
     EXPECT_EQ(valence_at(r.mesh, v), 4) << "target " << target;
+  }
+  // At 20 the cut charts give 16 quads at best, 20 % off: the fit grids them.
+  const SideCounts c = fit_side_counts(hc.surface.mesh, p, 20);
+  EXPECT_EQ(c.flat_corner, (std::vector<int>{-1, -1}));
+  EXPECT_LE(std::llabs(c.quads - 20), 2);
+}
+
+TEST(SideCounts, ACutThatPushesAStripFarFromItsSizeIsGriddedAgain) {
+  // Two triangles in a row: the top side of the lower one (its side across
+  // from its flat corner) is half of the upper one's flat side. Each cut adds
+  // its corner rows to the strip through it, so both cut, the upper one's
+  // side x2-a2 gets at least 3 quads where the size asks for 1.
+  const Eigen::Vector3d x1(0.25, 0.25, 0), a1(0, 0.25, 0), b1(0, 0, 0), v1(0.125, 0.125, 0);
+  const Eigen::Vector3d x2(0.5, 0.25, 0), a2(0.5, 0.75, 0), b2 = a1, v2 = x1;
+  HandCase hc = polygon_case(16, {{x1, a1, b1, v1}, {x2, a2, b2, v2}});
+  const ChartParameterization p = param_of(hc);
+  ASSERT_EQ(flat_corners(hc.surface.mesh, p, 165), (std::vector<int>{3, 3}));
+  SideCountOptions keep_all;
+  keep_all.max_strip_deviation = 1e9;
+  const SideCounts all = uniform_side_counts(hc.surface.mesh, p, 1, keep_all);
+  ASSERT_EQ(all.flat_corner, (std::vector<int>{3, 3}));
+  EXPECT_GE(all.edge_count[p.complex.charts[1].sides[0]], 3);
+  // By default the upper one is gridded again, and no strip strays by more
+  // than one quad from its size.
+  for (int s : {1, 2, 3}) {
+    const SideCounts c = uniform_side_counts(hc.surface.mesh, p, s);
+    if (s == 1) {
+      EXPECT_EQ(c.flat_corner, (std::vector<int>{3, -1}));
+    }
+    for (int n : c.edge_count) EXPECT_LE(std::abs(n - s), std::max(1, s / 2)) << "s " << s;
+    const QuadResult r = extract(hc, p, c);
+    EXPECT_EQ(r.mesh.n_faces(), static_cast<size_t>(c.quads)) << "s " << s;
   }
 }
 
