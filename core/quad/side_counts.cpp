@@ -408,33 +408,35 @@ SideCounts fit_side_counts(const TriMesh& mesh, const ChartParameterization& par
   }
   // A few steps scale the cut layout's total onto the target (quads grow
   // with the square of the scale); the closest total is kept.
-  auto miss = [&](const Counted& c) { return std::llabs(c.counts.quads - target_quads); };
+  struct Fit {
+    Counted counted;
+    double scale;
+  };
+  auto miss = [&](const Fit& f) { return std::llabs(f.counted.counts.quads - target_quads); };
   auto fitted = [&](Cuts cuts) {
     auto at = [&](double scale) {
-      return problem.counts([&](const Layout& l) { return scaled_targets(l, scale); }, cuts);
+      return Fit{problem.counts([&](const Layout& l) { return scaled_targets(l, scale); }, cuts), scale};
     };
-    double scale = lo;
-    Counted base = at(scale);
-    for (int step = 0; step < 4 && scale > 0; ++step) {
-      const int64_t total = base.counts.quads;
-      if (total <= 0 || miss(base) * 50 <= target_quads) break;
-      const double next = scale * std::sqrt(static_cast<double>(target_quads) / static_cast<double>(total));
-      Counted tried = at(next);
-      if (miss(tried) >= miss(base)) break;
-      scale = next;
-      base = std::move(tried);
+    Fit best = at(lo);
+    for (int step = 0; step < 4 && best.scale > 0; ++step) {
+      const int64_t total = best.counted.counts.quads;
+      if (total <= 0 || miss(best) * 50 <= target_quads) break;
+      Fit tried = at(best.scale * std::sqrt(static_cast<double>(target_quads) / static_cast<double>(total)));
+      if (miss(tried) >= miss(best)) break;
+      best = std::move(tried);
     }
-    return base;
+    return best;
   };
   // Cuts along a strip add up, and no scale may bring the total back (igea
   // at 2000 quads: 56 cuts gave 4026 at best): then the cuts at strips that
   // strayed are gridded again, and last all.
-  Counted base = fitted(Cuts::All);
+  Fit fit = fitted(Cuts::All);
   for (Cuts fewer : {Cuts::NearTargets, Cuts::None}) {
-    if (double(miss(base)) <= options.max_total_deviation * double(target_quads)) break;
-    Counted tried = fitted(fewer);
-    if (miss(tried) < miss(base)) base = std::move(tried);
+    if (double(miss(fit)) <= options.max_total_deviation * double(target_quads)) break;
+    Fit tried = fitted(fewer);
+    if (miss(tried) < miss(fit)) fit = std::move(tried);
   }
+  const Counted& base = fit.counted;
   // One scale rounds every class at once, and a class whose strip crosses
   // many charts moves the total by hundreds of quads where it flips (fandisk
   // at 2000 quads: 1649 or more than 2350). From below, round up one class
@@ -461,7 +463,7 @@ SideCounts fit_side_counts(const TriMesh& mesh, const ChartParameterization& par
   };
   std::vector<int> order(count.size());
   std::iota(order.begin(), order.end(), 0);
-  auto shortfall = [&](int cl) { return double(count[cl]) + 0.5 - hi * layout.mean_ratio[cl]; };
+  auto shortfall = [&](int cl) { return double(count[cl]) + 0.5 - fit.scale * layout.mean_ratio[cl]; };
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return shortfall(a) < shortfall(b); });
   for (int cl : order) {
     if (total >= target_quads) break;
