@@ -1,5 +1,6 @@
 #include "client/remesh_flags.h"
 
+#include <cmath>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -143,6 +144,15 @@ void warn_about_quality(const wavequad::v1::Report& report, const std::string& o
     std::cerr << "wavequad: warning: " << q.inverted_quads() << " of " << q.quads() << " quads in '" << out_path
               << "' are inverted (a corner's scaled Jacobian <= 0, the lowest " << q.scaled_jacobian().min()
               << ")\n";
+  // --quads promises about 10 %; with --subdivision the counts are s x s per
+  // chart and the total follows the charts, not the target.
+  const uint64_t target = report.constraints().targets().quads();
+  if (target > 0 && std::abs(double(q.quads()) - double(target)) > kQuadCountTolerance * double(target))
+    std::cerr << "wavequad: warning: '" << out_path << "' has " << q.quads() << " quads, "
+              << std::lround(100 * (double(q.quads()) / double(target) - 1)) << " % off the target of " << target
+              << " (more than " << 100 * kQuadCountTolerance << " %)"
+              << (report.effective().subdivision_rule() == "given" ? "; --subdivision fixes the quads per chart" : "")
+              << "\n";
   const auto& d = report.distances();
   if (d.hausdorff_relative() > kFarFromInputRelative) {
     const bool input_side = d.input_to_quads_max() >= d.quads_to_input_max();

@@ -27,11 +27,13 @@ void add_remesh_flags(Args& args);
 // bad constraints file.
 RemeshRequestSpec remesh_spec_from_flags(const Args& args);
 
-// A result with inverted quads, or farther from the input than the product
-// promises (1 % of the bounding-box diagonal, both ways), is written, but
-// never silently: prints to stderr how many quads of out_path are inverted,
-// and how far and where the quads leave the input.
+// A result with inverted quads, farther from the input than the product
+// promises (1 % of the bounding-box diagonal, both ways), or with a quad
+// count more than 10 % off --quads, is written, but never silently: prints
+// to stderr how many quads of out_path are inverted, how far and where the
+// quads leave the input, and how far the count is off.
 constexpr double kFarFromInputRelative = 0.01;
+constexpr double kQuadCountTolerance = 0.1;
 void warn_about_quality(const wavequad::v1::Report& report, const std::string& out_path);
 
 // Parses a Constraints message from protobuf JSON; `where` names the source.

@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -115,6 +116,28 @@ TEST(CliRemeshReport, InvertedQuadsInTheWrittenMeshAreReported) {
   const auto& figures = rep.stages(rep.stages_size() - 1).figures();
   ASSERT_TRUE(figures.count("inverted_quads"));
   EXPECT_EQ(figures.at("inverted_quads"), double(inverted));
+}
+
+// With --subdivision 4 every chart of the unit square is 4 x 4 quads, and
+// its 9 charts make 144 where --quads asked for 50: the mesh is written, and
+// stderr says how far off the count is and why.
+TEST(CliRemeshReport, AQuadCountFarFromTheTargetIsReported) {
+  const std::string obj = tmp("square50.obj"), json = tmp("square50.json");
+  CliRun r = run("remesh " + kData + "/square.off -o " + obj + " --quads 50 --subdivision 4 --quiet --report " + json,
+                 tmp("square50.err"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  wavequad::v1::Report rep;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(slurp(json), &rep).ok());
+  const uint64_t quads = rep.quads().quads();
+  ASSERT_GT(quads, 55u);
+  EXPECT_TRUE(has(r.err, "wavequad: warning: '" + obj + "' has " + std::to_string(quads) + " quads, ")) << r.err;
+  EXPECT_TRUE(has(r.err, " % off the target of 50 (more than 10 %); --subdivision fixes the quads per chart")) << r.err;
+  // Without --subdivision the fit lands within 10 %, and nothing is said.
+  r = run("remesh " + kData + "/square.off -o " + obj + " --quads 50 --quiet --report " + json, tmp("square50.err"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(slurp(json), &rep).ok());
+  EXPECT_LE(std::abs(double(rep.quads().quads()) - 50), 5) << rep.quads().quads();
+  EXPECT_FALSE(has(r.err, "off the target")) << r.err;
 }
 
 // 100 quads cannot follow the torus's tube: the mesh is written, and stderr
