@@ -396,8 +396,8 @@ SideCounts fit_side_counts(const TriMesh& mesh, const ChartParameterization& par
                            const SideCountOptions& options) {
   if (target_quads < 1) throw InvalidInput("quads: the quad-count target must be at least 1");
   // The scale is bisected on the grid layout (no chart cut, one rounding
-  // per class: fast); the cut charts then change the total by a few quads
-  // each.
+  // per class: fast); the cut charts then change the total, mostly by a few
+  // quads each.
   const CountProblem problem(mesh, param, options);
   // Bracket: at lo the total is below the target (or every count is 1).
   double lo = 0, hi = 1;

@@ -37,6 +37,13 @@ std::string slurp(const std::string& path) {
 
 bool has(const std::string& s, const std::string& w) { return s.find(w) != std::string::npos; }
 
+// The report the CLI wrote to `path`, parsed from protobuf JSON.
+::testing::AssertionResult read_report(const std::string& path, wavequad::v1::Report* rep) {
+  const std::string text = slurp(path);
+  if (google::protobuf::util::JsonStringToMessage(text, rep).ok()) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "no report in " << path << ": " << text.substr(0, 500);
+}
+
 const std::string kSquare = " --size-x 0.2 --size-y 0.125 --subdivision 1 --quiet";
 
 TEST(CliRemeshReport, WritesReportPictureAndPage) {
@@ -104,7 +111,7 @@ TEST(CliRemeshReport, InvertedQuadsInTheWrittenMeshAreReported) {
                  tmp("fandisk.err"));
   ASSERT_EQ(r.code, 0) << r.err;
   wavequad::v1::Report rep;
-  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(slurp(json), &rep).ok());
+  ASSERT_TRUE(read_report(json, &rep));
   const uint64_t inverted = rep.quads().inverted_quads();
   const std::string line = "wavequad: warning: " + std::to_string(inverted) + " of " +
                            std::to_string(rep.quads().quads()) + " quads in '" + obj + "' are inverted";
@@ -127,7 +134,7 @@ TEST(CliRemeshReport, AQuadCountFarFromTheTargetIsReported) {
                  tmp("square50.err"));
   ASSERT_EQ(r.code, 0) << r.err;
   wavequad::v1::Report rep;
-  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(slurp(json), &rep).ok());
+  ASSERT_TRUE(read_report(json, &rep));
   const uint64_t quads = rep.quads().quads();
   ASSERT_GT(quads, 55u);
   EXPECT_TRUE(has(r.err, "wavequad: warning: '" + obj + "' has " + std::to_string(quads) + " quads, ")) << r.err;
@@ -135,7 +142,7 @@ TEST(CliRemeshReport, AQuadCountFarFromTheTargetIsReported) {
   // Without --subdivision the fit lands within 10 %, and nothing is said.
   r = run("remesh " + kData + "/square.off -o " + obj + " --quads 50 --quiet --report " + json, tmp("square50.err"));
   ASSERT_EQ(r.code, 0) << r.err;
-  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(slurp(json), &rep).ok());
+  ASSERT_TRUE(read_report(json, &rep));
   EXPECT_LE(std::abs(double(rep.quads().quads()) - 50), 5) << rep.quads().quads();
   EXPECT_FALSE(has(r.err, "off the target")) << r.err;
 }
@@ -149,7 +156,7 @@ TEST(CliRemeshReport, AMeshFarFromTheInputIsReported) {
                  tmp("torus100.err"));
   ASSERT_EQ(r.code, 0) << r.err;
   wavequad::v1::Report rep;
-  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(slurp(json), &rep).ok());
+  ASSERT_TRUE(read_report(json, &rep));
   const auto& d = rep.distances();
   ASSERT_GT(d.hausdorff_relative(), 0.01);
   EXPECT_TRUE(has(r.err, "wavequad: warning: the quads in '" + obj + "' are up to ")) << r.err;
