@@ -1,5 +1,6 @@
 #include "core/field/field_constraints.h"
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <map>
@@ -166,6 +167,28 @@ class VertexGrid {
   std::unordered_map<int64_t, std::vector<int>> cells_;
 };
 
+// A shape selects the edges that pass through it, not only those whose
+// midpoint lies inside: a region smaller than the input's triangles (a CAD
+// face of a few long slivers) still selects the edges round it, which the
+// refinement then splits until the shape holds edges of its own.
+bool segment_meets_box(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& lo,
+                       const Eigen::Vector3d& hi) {
+  double t0 = 0, t1 = 1;  // the part of the segment inside every slab so far
+  for (int k = 0; k < 3; ++k) {
+    const double d = b[k] - a[k];
+    if (d == 0) {
+      if (a[k] < lo[k] || a[k] > hi[k]) return false;
+      continue;
+    }
+    double s0 = (lo[k] - a[k]) / d, s1 = (hi[k] - a[k]) / d;
+    if (s0 > s1) std::swap(s0, s1);
+    t0 = std::max(t0, s0);
+    t1 = std::min(t1, s1);
+    if (t0 > t1) return false;
+  }
+  return true;
+}
+
 double mean_edge_length(const TriMesh& m) {
   double sum = 0;
   for (auto e : m.edges()) sum += m.calc_edge_length(e);
@@ -195,13 +218,11 @@ std::vector<uint8_t> region_edges(const ResolvedRegion& r, const Surface& s) {
           hit = inf >= 0 && inf < static_cast<int>(r.input_face_in.size()) && r.input_face_in[inf];
         }
         break;
-      case ResolvedRegion::Kind::Box: {
-        Eigen::Vector3d p = 0.5 * (point(m, a) + point(m, b));
-        hit = (p.array() >= r.lo.array()).all() && (p.array() <= r.hi.array()).all();
+      case ResolvedRegion::Kind::Box:
+        hit = segment_meets_box(point(m, a), point(m, b), r.lo, r.hi);
         break;
-      }
       case ResolvedRegion::Kind::Sphere:
-        hit = (0.5 * (point(m, a) + point(m, b)) - r.center).norm() <= r.radius;
+        hit = segment_distance(point(m, a), point(m, b), r.center) <= r.radius;
         break;
     }
     in[e.idx()] = hit;

@@ -62,7 +62,7 @@ ResolvedConstraints resolve_constraints(const wavequad::v1::Constraints& c, cons
                                         const FieldOptions& options);
 
 // Per mesh edge: whether the region holds it (an endpoint in a vertex set,
-// a face in the face set, the midpoint in the box or sphere).
+// a face in the face set, a point of the edge in the box or sphere).
 std::vector<uint8_t> region_edges(const ResolvedRegion& r, const Surface& s);
 
 // Stroke samples snapped to their nearest vertices, as cross targets.

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/common/errors.h"
+#include "core/field/field_constraints.h"
 #include "core/field/fields.h"
 #include "core/field/geometry.h"
 #include "core/mesh/primitives.h"
@@ -171,6 +172,57 @@ TEST(Constraints, VertexRegionsSurviveRefinement) {
     if (mid.norm() < 0.1) near = std::max(near, s.mesh.calc_edge_length(e));
   }
   EXPECT_LE(near, 0.2 / 8 * 1.5);
+}
+
+TEST(Constraints, ASphereSmallerThanTheTrianglesSelectsTheEdgesThroughIt) {
+  // An 8 x 8 grid over the unit square; the sphere round the boundary
+  // vertex p = (0.25, 0) is far from every edge's midpoint (1/16 at least)
+  // and meets the edges at p.
+  Surface s = surface_as_is(make_grid(8, 8));
+  const Eigen::Vector3d p(0.25, 0, 0);
+  wavequad::v1::Constraints c;
+  auto* sz = c.add_sizes();
+  sz->set_size(0.01);
+  auto* sphere = sz->mutable_region()->mutable_sphere();
+  sphere->mutable_center()->set_x(p.x());
+  sphere->set_radius(0.02);
+  FieldOptions opt;
+  opt.target_mu = opt.target_eta = 1;
+  ResolvedConstraints rc = resolve_constraints(c, s, opt);
+  std::vector<uint8_t> in = region_edges(rc.sizes[0].region, s);
+  ASSERT_EQ(in.size(), s.mesh.n_edges());
+  int selected = 0;
+  for (auto e : s.mesh.edges()) {
+    auto h = s.mesh.halfedge_handle(e, 0);
+    const Eigen::Vector3d a = point(s.mesh, s.mesh.from_vertex_handle(h)), b = point(s.mesh, s.mesh.to_vertex_handle(h));
+    EXPECT_EQ(in[e.idx()] != 0, (a - p).norm() < 1e-12 || (b - p).norm() < 1e-12) << a.transpose() << " - " << b.transpose();
+    selected += in[e.idx()];
+  }
+  EXPECT_GE(selected, 3);
+  // The same for a box round p.
+  wavequad::v1::Constraints boxed;
+  auto* bz = boxed.add_sizes();
+  bz->set_size(0.01);
+  auto* box = bz->mutable_region()->mutable_box();
+  box->mutable_min()->set_x(p.x() - 0.02);
+  box->mutable_min()->set_y(-0.02);
+  box->mutable_min()->set_z(-0.02);
+  box->mutable_max()->set_x(p.x() + 0.02);
+  box->mutable_max()->set_y(0.02);
+  box->mutable_max()->set_z(0.02);
+  EXPECT_EQ(region_edges(resolve_constraints(boxed, s, opt).sizes[0].region, s), in);
+
+  // Refined, the mesh is finer round p than away from it.
+  StageContext ctx;
+  compute_fields(s, c, opt, ctx);
+  double near = 0, far = 0;
+  for (auto e : s.mesh.edges()) {
+    auto h = s.mesh.halfedge_handle(e, 0);
+    const Eigen::Vector3d a = point(s.mesh, s.mesh.from_vertex_handle(h)), b = point(s.mesh, s.mesh.to_vertex_handle(h));
+    if (segment_distance(a, b, p) < 0.02) near = std::max(near, s.mesh.calc_edge_length(e));
+    if (segment_distance(a, b, Eigen::Vector3d(1, 1, 0)) < 0.1) far = std::max(far, s.mesh.calc_edge_length(e));
+  }
+  EXPECT_LT(near, far / 2);
 }
 
 }  // namespace
