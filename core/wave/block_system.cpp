@@ -278,6 +278,7 @@ LmOutcome run_lm(std::vector<Vector4d>& f, const WaveOptions& options, StageCont
   double energy = energy_of(f);
   out.energy.push_back(energy);
   double lambda = options.initial_damping;
+  double increase = options.damping_increase;  // grows over rejections in a row
   std::vector<Vector4d> trial(nv);
   Eigen::VectorXd delta(4 * static_cast<Eigen::Index>(nv));
   bool relinearize = true;
@@ -317,6 +318,7 @@ LmOutcome run_lm(std::vector<Vector4d>& f, const WaveOptions& options, StageCont
       lambda = shortened ? lambda * options.damping_increase
                          : std::max(lambda / options.damping_decrease, 1e-15);
       relinearize = true;
+      increase = options.damping_increase;
       ctx.log().debug("wave: iteration {} E = {:.6e} lambda = {:.1e} step = {:.2e}", it + 1, energy,
                       lambda, step);
       ctx.progress(progress_from + (progress_to - progress_from) *
@@ -351,7 +353,8 @@ LmOutcome run_lm(std::vector<Vector4d>& f, const WaveOptions& options, StageCont
         }
       }
     } else {
-      lambda *= options.damping_increase;
+      lambda *= increase;
+      increase *= options.damping_increase_growth;
       relinearize = false;
       if (full_step < options.step_tol) {
         out.stop_reason = "step below tolerance";

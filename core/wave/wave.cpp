@@ -49,8 +49,8 @@ void check_options(const WaveOptions& o) {
   if (o.max_iterations < 0) bad("max_iterations must be >= 0");
   if (o.init_inverse_iterations < 1) bad("init_inverse_iterations must be >= 1");
   if (!(o.initial_damping > 0) || !(o.damping_decrease > 1) || !(o.damping_increase > 1) ||
-      !(o.max_damping > o.initial_damping))
-    bad("damping must be > 0, its factors > 1 and max_damping > initial_damping");
+      !(o.damping_increase_growth >= 1) || !(o.max_damping > o.initial_damping))
+    bad("damping must be > 0, its factors > 1 (the increase's growth >= 1) and max_damping > initial_damping");
   if (!(o.init_shift > 0)) bad("init_shift must be > 0");
   if (!(o.relative_energy_tol >= 0) || !(o.step_tol >= 0) || !(o.absolute_energy_tol >= 0) ||
       !(o.init_eigen_tol >= 0))

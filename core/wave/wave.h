@@ -79,6 +79,17 @@ struct WaveOptions {
   double initial_damping = 1e-4;      // lambda of the first LM step
   double damping_decrease = 3.0;      // lambda /= this after an accepted step
   double damping_increase = 4.0;      // lambda *= this after a rejected step
+  // [derived] Each further rejection in a row multiplies the increase by
+  // this (Nielsen's nu <- 2 nu): after the steps near Gauss-Newton (lambda
+  // 1e-9) lambda must climb by 1e4..1e6 before a step is accepted again,
+  // which the fixed factor of 4 takes 7..11 rejections for (fandisk). With
+  // damping_increase = 2 and a growth of 2, over fandisk, torus, eight,
+  // 3holes, hemisphere, bunny_decimated, modular_universal_joint and
+  // casting at 2000 quads: 391 LM iterations instead of 460 and the same
+  // msc counts on six of them, but one more invalid region on casting and
+  // on modular_universal_joint (tests/bench/bench_wave_msc.cpp). 1 = a fixed
+  // factor, the default.
+  double damping_increase_growth = 1.0;
   double max_damping = 1e12;          // give up improving beyond this lambda
   // Linear initialization: inverse iterations for the smallest eigenvector
   // of the PGP-style energy, and the shift that keeps the matrix definite

@@ -19,6 +19,16 @@
 //   12/12/24, 0/0, 4, 16, 6.
 // - backtracking_steps=2 on top: fandisk 1.06 s (27/15; failed diagonals 8,
 //   charts 55, invalid 2), but torus 8 charts and 13 invalid: off by default.
+// - 2026-12-16, at 2000 quads, two runs at a time, LM iterations and wave
+//   CPU s with damping_increase 4 fixed (the spec's) against 2 growing 2x
+//   per rejection in a row (Nielsen): fandisk 73 / 53
+//   (12.1 / 10.6 s), torus 44 / 35, eight 27 / 22, 3holes 24 / 23,
+//   hemisphere 32 / 29, bunny_decimated 90 / 75 (14.9 / 11.5 s),
+//   modular_universal_joint 55 / 68 (9.5 / 8.5 s), casting 115 / 86
+//   (21.8 / 17.5 s); 69.0 / 59.7 s in all. The msc counts are the same but
+//   for casting's invalid regions, 7 / 8. In the pipeline's own complex
+//   modular_universal_joint then has an invalid region (a chart with 6
+//   corners) where it had none: the fixed factor stays the default.
 // - CHOLMOD's supernodal factorization runs a compiled-in 4 OpenMP threads
 //   whatever OMP_NUM_THREADS says; on this 2-core machine they spin and
 //   fandisk's wave takes 5-8 CPU s instead of 3.1. OMP_THREAD_LIMIT=1 caps
@@ -27,7 +37,8 @@
 // MESH is a path, or a file name in the shared meshes folder. name=value
 // sets a WaveOptions field: max_iterations, stall_window, stall_tolerance,
 // structure_window, structure_min_amplitude, relative_energy_tol,
-// initial_damping, backtracking_steps, reuse_cg_iterations,
+// initial_damping, backtracking_steps, damping_increase,
+// damping_increase_growth, reuse_cg_iterations,
 // reuse_cg_tolerance. Run with OMP_NUM_THREADS=1.
 // OpenMesh's VectorT leaves its elements uninitialized by design; GCC 12
 // flags the property push_back it instantiates. Silence it for the headers.
@@ -70,6 +81,8 @@ bool set_option(WaveOptions& o, const std::string& name, const std::string& valu
   else if (name == "relative_energy_tol") o.relative_energy_tol = x;
   else if (name == "initial_damping") o.initial_damping = x;
   else if (name == "backtracking_steps") o.backtracking_steps = static_cast<int>(x);
+  else if (name == "damping_increase") o.damping_increase = x;
+  else if (name == "damping_increase_growth") o.damping_increase_growth = x;
   else if (name == "reuse_cg_iterations") o.reuse_cg_iterations = static_cast<int>(x);
   else if (name == "reuse_cg_tolerance") o.reuse_cg_tolerance = x;
   else return false;

@@ -353,6 +353,31 @@ TEST(WaveFlat, BacktrackingReachesTheSameWave) {
   EXPECT_LE(b.iterations, a.iterations);
 }
 
+// The growing increase (WaveOptions::damping_increase_growth) reaches the
+// same exact wave from the paper's seed. It saves iterations where runs of
+// rejections are long (fandisk: 53 against 73); the square has none (32
+// against 30).
+TEST(WaveFlat, GrowingDampingIncreaseReachesTheSameWave) {
+  FlatCase c = test::make_flat_square(40, 0.0, kMu, kEta);
+  const WaveProblem p = make_wave_problem(c.mesh, c.fields);
+  StageContext ctx;
+  WaveOptions fixed;
+  fixed.init = WaveInit::Seed;
+  fixed.structure_window = 0;  // run both to the exact wave
+  WaveOptions growing = fixed;
+  growing.damping_increase = 2;
+  growing.damping_increase_growth = 2;
+  const WaveResult a = solve_wave(p, fixed, ctx);
+  const WaveResult b = solve_wave(p, growing, ctx);
+  std::printf("growing increase: %d iterations (%d accepted, %s); fixed: %d (%d accepted, %s)\n",
+              b.iterations, b.accepted_steps, b.stop_reason.c_str(), a.iterations, a.accepted_steps,
+              a.stop_reason.c_str());
+  expect_monotone(b);
+  expect_constraints_exact(p, b);
+  EXPECT_LT(b.energy(), 1e-12);
+  EXPECT_LT(max_error_up_to_sign(c, b, expected_square), 1e-6);
+}
+
 TEST(WaveFlat, PgpInitializationReachesTheSameWave) {
   FlatCase c = test::make_flat_square(40, 0.0, kMu, kEta);
   const WaveProblem p = make_wave_problem(c.mesh, c.fields);
@@ -422,6 +447,9 @@ TEST(WaveFlat, RejectsInconsistentInput) {
   EXPECT_THROW(solve_wave(make_wave_problem(c.mesh, c.fields), o, ctx), InvalidInput);
   o = WaveOptions{};
   o.backtracking_steps = -2;
+  EXPECT_THROW(solve_wave(make_wave_problem(c.mesh, c.fields), o, ctx), InvalidInput);
+  o = WaveOptions{};
+  o.damping_increase_growth = 0.5;
   EXPECT_THROW(solve_wave(make_wave_problem(c.mesh, c.fields), o, ctx), InvalidInput);
 }
 
