@@ -11,6 +11,7 @@
 #include "core/field/frames.h"
 #include "core/field/geometry.h"
 #include "core/field/tangent_space.h"
+#include "core/mesh/closest_point.h"
 
 namespace wq {
 
@@ -222,7 +223,7 @@ std::vector<uint8_t> region_edges(const ResolvedRegion& r, const Surface& s) {
         hit = segment_meets_box(point(m, a), point(m, b), r.lo, r.hi);
         break;
       case ResolvedRegion::Kind::Sphere:
-        hit = segment_distance(point(m, a), point(m, b), r.center) <= r.radius;
+        hit = (closest_point_on_segment(r.center, point(m, a), point(m, b)) - r.center).norm() <= r.radius;
         break;
     }
     in[e.idx()] = hit;

@@ -1,6 +1,5 @@
 #pragma once
 // Small geometric helpers on TriMesh shared by the field steps.
-#include <algorithm>
 #include <cmath>
 #include <utility>
 #include <vector>
@@ -19,13 +18,6 @@ inline Eigen::Vector3d point(const TriMesh& m, TriMesh::VertexHandle v) {
 }
 inline Eigen::Vector3d point(const TriMesh& m, int v) {
   return to_eigen(m.point(TriMesh::VertexHandle(v)));
-}
-// Distance from p to the segment a-b.
-inline double segment_distance(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& p) {
-  const Eigen::Vector3d d = b - a;
-  const double len2 = d.squaredNorm();
-  const double t = len2 > 0 ? std::clamp((p - a).dot(d) / len2, 0.0, 1.0) : 0.0;
-  return (a + t * d - p).norm();
 }
 // Vector of halfedge h (from -> to).
 inline Eigen::Vector3d halfedge_vector(const TriMesh& m, TriMesh::HalfedgeHandle h) {

@@ -7,6 +7,7 @@
 #include "core/field/field_constraints.h"
 #include "core/field/fields.h"
 #include "core/field/geometry.h"
+#include "core/mesh/closest_point.h"
 #include "core/mesh/primitives.h"
 #include "core/mesh/refine.h"
 
@@ -219,8 +220,9 @@ TEST(Constraints, ASphereSmallerThanTheTrianglesSelectsTheEdgesThroughIt) {
   for (auto e : s.mesh.edges()) {
     auto h = s.mesh.halfedge_handle(e, 0);
     const Eigen::Vector3d a = point(s.mesh, s.mesh.from_vertex_handle(h)), b = point(s.mesh, s.mesh.to_vertex_handle(h));
-    if (segment_distance(a, b, p) < 0.02) near = std::max(near, s.mesh.calc_edge_length(e));
-    if (segment_distance(a, b, Eigen::Vector3d(1, 1, 0)) < 0.1) far = std::max(far, s.mesh.calc_edge_length(e));
+    auto distance = [&](const Eigen::Vector3d& q) { return (closest_point_on_segment(q, a, b) - q).norm(); };
+    if (distance(p) < 0.02) near = std::max(near, s.mesh.calc_edge_length(e));
+    if (distance(Eigen::Vector3d(1, 1, 0)) < 0.1) far = std::max(far, s.mesh.calc_edge_length(e));
   }
   EXPECT_LT(near, far / 2);
 }

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include <Eigen/Dense>
 
@@ -329,28 +330,38 @@ TEST(WaveFlat, StructureRuleStopsOnceTheExtremaAreTheExactWaves) {
   EXPECT_NE(solve_wave(p, unreachable, ctx).stop_reason, "wave structure settled");
 }
 
-// Backtracking keeps every accepted step a decrease and reaches the exact
-// wave from the paper's far start, with fewer factorizations than plain LM.
-TEST(WaveFlat, BacktrackingReachesTheSameWave) {
+// Solves the 40 x 40 square from the paper's far seed with `plain` and
+// with `variant`, both run to the exact wave, and checks the variant's
+// result: every accepted step a decrease, the constraints exact, the exact
+// wave. Returns the iterations of both.
+std::pair<int, int> variant_reaches_the_exact_wave(WaveOptions plain, WaveOptions variant, const char* name) {
   FlatCase c = test::make_flat_square(40, 0.0, kMu, kEta);
   const WaveProblem p = make_wave_problem(c.mesh, c.fields);
   StageContext ctx;
-  WaveOptions plain;
-  plain.init = WaveInit::Seed;
-  plain.backtracking_steps = 0;
-  plain.structure_window = 0;  // run both to the exact wave
-  WaveOptions halving = plain;
-  halving.backtracking_steps = 3;
+  for (WaveOptions* o : {&plain, &variant}) {
+    o->init = WaveInit::Seed;
+    o->structure_window = 0;
+  }
   const WaveResult a = solve_wave(p, plain, ctx);
-  const WaveResult b = solve_wave(p, halving, ctx);
-  std::printf("backtracking: %d iterations (%d accepted, %s); plain: %d (%d accepted, %s)\n",
-              b.iterations, b.accepted_steps, b.stop_reason.c_str(), a.iterations, a.accepted_steps,
-              a.stop_reason.c_str());
+  const WaveResult b = solve_wave(p, variant, ctx);
+  std::printf("%s: %d iterations (%d accepted, %s); plain: %d (%d accepted, %s)\n", name, b.iterations,
+              b.accepted_steps, b.stop_reason.c_str(), a.iterations, a.accepted_steps, a.stop_reason.c_str());
   expect_monotone(b);
   expect_constraints_exact(p, b);
   EXPECT_LT(b.energy(), 1e-12);
   EXPECT_LT(max_error_up_to_sign(c, b, expected_square), 1e-6);
-  EXPECT_LE(b.iterations, a.iterations);
+  return {a.iterations, b.iterations};
+}
+
+// Backtracking keeps every accepted step a decrease and reaches the exact
+// wave from the paper's far start, with fewer factorizations than plain LM.
+TEST(WaveFlat, BacktrackingReachesTheSameWave) {
+  WaveOptions plain;
+  plain.backtracking_steps = 0;
+  WaveOptions halving = plain;
+  halving.backtracking_steps = 3;
+  const auto [plain_iterations, halving_iterations] = variant_reaches_the_exact_wave(plain, halving, "backtracking");
+  EXPECT_LE(halving_iterations, plain_iterations);
 }
 
 // The growing increase (WaveOptions::damping_increase_growth) reaches the
@@ -358,24 +369,10 @@ TEST(WaveFlat, BacktrackingReachesTheSameWave) {
 // rejections are long (fandisk: 53 against 73); the square has none (32
 // against 30).
 TEST(WaveFlat, GrowingDampingIncreaseReachesTheSameWave) {
-  FlatCase c = test::make_flat_square(40, 0.0, kMu, kEta);
-  const WaveProblem p = make_wave_problem(c.mesh, c.fields);
-  StageContext ctx;
-  WaveOptions fixed;
-  fixed.init = WaveInit::Seed;
-  fixed.structure_window = 0;  // run both to the exact wave
-  WaveOptions growing = fixed;
+  WaveOptions growing;
   growing.damping_increase = 2;
   growing.damping_increase_growth = 2;
-  const WaveResult a = solve_wave(p, fixed, ctx);
-  const WaveResult b = solve_wave(p, growing, ctx);
-  std::printf("growing increase: %d iterations (%d accepted, %s); fixed: %d (%d accepted, %s)\n",
-              b.iterations, b.accepted_steps, b.stop_reason.c_str(), a.iterations, a.accepted_steps,
-              a.stop_reason.c_str());
-  expect_monotone(b);
-  expect_constraints_exact(p, b);
-  EXPECT_LT(b.energy(), 1e-12);
-  EXPECT_LT(max_error_up_to_sign(c, b, expected_square), 1e-6);
+  variant_reaches_the_exact_wave(WaveOptions{}, growing, "growing increase");
 }
 
 TEST(WaveFlat, PgpInitializationReachesTheSameWave) {
