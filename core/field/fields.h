@@ -122,11 +122,13 @@ struct FieldOptions {
   // The curl rows grow as 1/|T| under refinement: on a noisy cross field
   // they would shrink the sizes round after round (bunny_decimated: a bound
   // of 1/60 of the target, then more than 4M vertices). Chart sizes stay
-  // within this factor of the range spanned by the targets and the user's
-  // size constraints.
+  // within this factor of the range of the targets or, with user size
+  // constraints, at each edge of the sizes the size and smoothness terms
+  // alone give there (a small size in one region leaves the clamp elsewhere).
   double max_size_deviation = 3.0;
-  // Without user size constraints, scale mu and eta by one factor so that
-  // the integral of 1/(mu eta), the chart count, is area/(target_mu target_eta).
+  // Raise the level of mu and eta where no user size applies (through the
+  // prior's) so that the integral of 1/(mu eta) there, the chart count, is
+  // that area / (target_mu target_eta).
   bool normalize_chart_density = true;
   // Corner spacing (ALGORITHM.md §5 pitfalls): the wave has an extremum at
   // every corner, so a feature line between two corners must hold a whole
@@ -148,7 +150,7 @@ struct FieldOptions {
   double spacing_weight = 1.0;
   double max_spacing_stretch = 2.5;
   double max_spacing_shrink = 2.5;
-  // Without user sizes, the fit is made again with the density shift
+  // With the normalization, the fit is made again with the density shift
   // corrected by the chart count's excess, at most this many times, until
   // the count is within this log ratio of the targets'.
   int spacing_count_rounds = 2;

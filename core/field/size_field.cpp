@@ -19,6 +19,11 @@ double SizeField::eta(int e) const { return std::exp(log_eta[e]); }
 
 namespace {
 
+// Fixed-point steps of the chart density normalization with user sizes, and
+// the log ratio at which it stops.
+constexpr int kLevelSteps = 8;
+constexpr double kLevelTolerance = 1e-3;
+
 // One face's edges mapped into its reference frame (eqs. 7-8).
 struct FaceFrame {
   int edge[3];
@@ -137,6 +142,12 @@ SizeField optimize_size_field(const TriMesh& m, const EdgeFrames& fr, const Size
 
   // Size rows: the user's constraints, and the weak prior on every edge.
   std::vector<int> size_rows;
+  // The prior's rows and their rhs per unit of log shift: the chart density
+  // is normalized through the prior's level.
+  std::vector<std::pair<int, double>> prior_rows;
+  // Slots a user size applies to: the prior steps aside there.
+  std::vector<uint8_t> user(2 * ne, 0);
+  for (const auto& s : prob.sizes) user[2 * s.edge + s.slot] = 1;
   for (const auto& s : prob.sizes) {
     double w = std::sqrt(s.weight);
     int r = rb.row(w * s.log_size);
@@ -144,9 +155,6 @@ SizeField optimize_size_field(const TriMesh& m, const EdgeFrames& fr, const Size
     size_rows.push_back(r);
   }
   {
-    // The prior steps aside where the user constrains a slot.
-    std::vector<uint8_t> user(2 * ne, 0);
-    for (const auto& s : prob.sizes) user[2 * s.edge + s.slot] = 1;
     const double w = std::sqrt(opt.w_size * opt.size_prior_weight);
     const double lm = std::log(opt.target_mu), ln = std::log(opt.target_eta);
     for (int e = 0; e < ne; ++e) {
@@ -156,6 +164,7 @@ SizeField optimize_size_field(const TriMesh& m, const EdgeFrames& fr, const Size
         int r = rb.row(w * ((slot == 0) != swap ? lm : ln));
         add_edge(r, e, slot, w);
         size_rows.push_back(r);
+        prior_rows.push_back({r, w});
       }
     }
   }
@@ -232,30 +241,67 @@ SizeField optimize_size_field(const TriMesh& m, const EdgeFrames& fr, const Size
     if (m.is_isolated(v))
       for (int slot = 0; slot < 2; ++slot) normal.coeffRef(col(v.idx(), slot), col(v.idx(), slot)) += 1.0;
   Eigen::VectorXd atb = at * b;
+  // The solution's response to raising the prior's level by 1. The curl,
+  // smoothness and anisotropy rows do not see a common shift of all logs,
+  // so without user sizes it is 1 everywhere; user sizes hold their edges.
+  Eigen::VectorXd atb_level;
+  // The sizes the size and smoothness rows alone give (no curl): what the
+  // clamp below measures the curl's deviation from, with user sizes.
+  Eigen::VectorXd x_reference;
+  if (!prob.sizes.empty()) {
+    Eigen::VectorXd b_level = Eigen::VectorXd::Zero(nrows);
+    for (const auto& [r, w] : prior_rows) b_level[r] = w;
+    atb_level = at * b_level;
+    if (opt.max_size_deviation > 0 && std::isfinite(opt.max_size_deviation)) {
+      Eigen::VectorXd keep = Eigen::VectorXd::Zero(nrows);
+      for (int r : size_rows) keep[r] = 1;
+      for (int r : smooth_rows) keep[r] = 1;
+      const SparseMatrix at_reference = at * keep.asDiagonal();
+      SparseMatrix normal_reference = at_reference * a;
+      for (auto v : m.vertices())
+        if (m.is_isolated(v))
+          for (int slot = 0; slot < 2; ++slot)
+            normal_reference.coeffRef(col(v.idx(), slot), col(v.idx(), slot)) += 1.0;
+      SparseSolver reference_solver;
+      reference_solver.factorize(normal_reference, "size field (reference)");
+      x_reference = reference_solver.solve(Eigen::VectorXd(at_reference * b));
+    }
+  }
   at = SparseMatrix();
   ctx.check_cancelled();
   const auto t0 = std::chrono::steady_clock::now();
   SparseSolver solver;
   solver.factorize(normal, "size field");
   Eigen::VectorXd x = solver.solve(atb);
+  const Eigen::VectorXd x_level =
+      prob.sizes.empty() ? Eigen::VectorXd(Eigen::VectorXd::Ones(ncols)) : solver.solve(atb_level);
   ctx.log().debug("fields: size field {} unknowns, {} nonzeros, solved in {:.3f} s ({})", ncols,
                   normal.nonZeros(),
                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
                   SparseSolver::backend());
   if (!x.allFinite()) throw NumericalFailure("fields: the size-field solve produced non-finite values");
 
-  double lo = std::log(opt.min_chart_size), hi = std::log(opt.max_chart_size);
+  // Per edge the log sizes' clamp: within max_size_deviation of the
+  // targets' range, or with user sizes of the reference's range at the edge,
+  // so a small user size does not free the curl everywhere else.
+  std::vector<double> lo(ne, std::log(opt.min_chart_size)), hi(ne, std::log(opt.max_chart_size));
   if (opt.max_size_deviation > 0 && std::isfinite(opt.max_size_deviation)) {
-    double smallest = std::log(std::min(opt.target_mu, opt.target_eta));
-    double largest = std::log(std::max(opt.target_mu, opt.target_eta));
-    for (const EdgeLogTarget& t : prob.sizes) {
-      smallest = std::min(smallest, t.log_size);
-      largest = std::max(largest, t.log_size);
-    }
     const double spread = std::log(std::max(1.0, opt.max_size_deviation));
-    lo = std::max(lo, smallest - spread);
-    hi = std::min(hi, largest + spread);
+    const double smallest = std::log(std::min(opt.target_mu, opt.target_eta));
+    const double largest = std::log(std::max(opt.target_mu, opt.target_eta));
+    for (int e = 0; e < ne; ++e) {
+      double low = smallest, high = largest;
+      if (x_reference.size()) {
+        const double r0 = 0.5 * (x_reference[edge_col(e, 0, 0)] + x_reference[edge_col(e, 0, 1)]);
+        const double r1 = 0.5 * (x_reference[edge_col(e, 1, 0)] + x_reference[edge_col(e, 1, 1)]);
+        low = std::min(r0, r1);
+        high = std::max(r0, r1);
+      }
+      lo[e] = std::max(lo[e], low - spread);
+      hi[e] = std::min(hi[e], high + spread);
+    }
   }
+  auto clamp_log = [&](int e, double val) { return std::min(std::max(val, lo[e]), hi[e]); };
   // The edge log sizes of a solution, clamped.
   auto edge_sizes = [&](const Eigen::VectorXd& sol) {
     SizeField out;
@@ -264,31 +310,38 @@ SizeField optimize_size_field(const TriMesh& m, const EdgeFrames& fr, const Size
     for (int e = 0; e < ne; ++e)
       for (int slot = 0; slot < 2; ++slot) {
         const double val = 0.5 * (sol[edge_col(e, slot, 0)] + sol[edge_col(e, slot, 1)]);
-        (slot == 0 ? out.log_mu : out.log_eta)[e] = std::min(std::max(val, lo), hi);
+        (slot == 0 ? out.log_mu : out.log_eta)[e] = clamp_log(e, val);
       }
     return out;
+  };
+  // An edge slot's log shift per unit of the prior's level.
+  auto level_response = [&](int e, int slot) {
+    return 0.5 * (x_level[edge_col(e, slot, 0)] + x_level[edge_col(e, slot, 1)]);
   };
   auto shift_logs = [&](SizeField& f, double shift) {
     if (shift == 0) return;
     for (int e = 0; e < ne; ++e) {
-      f.log_mu[e] = std::min(std::max(f.log_mu[e] + shift, lo), hi);
-      f.log_eta[e] = std::min(std::max(f.log_eta[e] + shift, lo), hi);
+      f.log_mu[e] = clamp_log(e, f.log_mu[e] + shift * level_response(e, 0));
+      f.log_eta[e] = clamp_log(e, f.log_eta[e] + shift * level_response(e, 1));
     }
   };
   SizeField sf = edge_sizes(x);
   // The chart count is the integral of 1/(mu eta) (ALGORITHM.md 8a), and the
   // curl rows leave the level of log mu, log eta free: the weak prior fixes
   // the mean of the logs, which by Jensen gives more charts than the targets
-  // ask wherever the sizes vary. Without user sizes, shift both logs by one
-  // constant (the curl is unchanged) so the chart density integrates to
-  // area / (target_mu target_eta).
+  // ask wherever the sizes vary. So the prior's level is raised (the curl is
+  // unchanged) until the chart density where no user size applies
+  // integrates to that area / (target_mu target_eta). Without user sizes
+  // this shifts all logs by one constant.
   // The chart count of a size field over the targets' (the integral of
-  // 1/(mu eta) over area / (target_mu target_eta)); 0 if it is not finite.
+  // 1/(mu eta) over area / (target_mu target_eta)) on the edges free of user
+  // sizes; 0 if it is not finite.
   auto chart_count_ratio = [&](const SizeField& f) {
     double density = 0, area = 0;
     for (auto fh : m.faces()) {
       const double a = face_area(m, fh) / 3;
       for (auto e : m.fe_range(fh)) {
+        if (user[2 * e.idx()] || user[2 * e.idx() + 1]) continue;
         density += a * std::exp(-f.log_mu[e.idx()] - f.log_eta[e.idx()]);
         area += a;
       }
@@ -296,10 +349,25 @@ SizeField optimize_size_field(const TriMesh& m, const EdgeFrames& fr, const Size
     const double r = density * opt.target_mu * opt.target_eta / area;
     return density > 0 && area > 0 && std::isfinite(r) ? r : 0.0;
   };
-  const bool normalize = opt.normalize_chart_density && prob.sizes.empty();
+  const bool normalize = opt.normalize_chart_density;
+  // Without user sizes the level's response is 1 and one step is exact but
+  // for the clamp; user sizes hold part of the surface, so it takes a few.
   const double count_ratio = normalize ? chart_count_ratio(sf) : 0.0;
-  double shift = count_ratio > 0 ? 0.5 * std::log(count_ratio) : 0.0;
-  shift_logs(sf, shift);
+  double shift = 0;
+  if (count_ratio > 0) {
+    const SizeField unshifted = sf;
+    double ratio = count_ratio;
+    const int steps = prob.sizes.empty() ? 1 : kLevelSteps;
+    for (int step = 0; step < steps && ratio > 0 && (step == 0 || std::abs(std::log(ratio)) > kLevelTolerance);
+         ++step) {
+      shift += 0.5 * std::log(ratio);
+      sf = unshifted;
+      shift_logs(sf, shift);
+      ratio = chart_count_ratio(sf);
+    }
+    ctx.log().debug("fields: chart density {:.4g} times the targets' where no user size applies, {:.4g} after a "
+                    "level shift of {:.4g}", count_ratio, ratio, shift);
+  }
 
   // Corner spacing (FieldOptions::fit_corner_spacing): per line the chart
   // sides P it holds along it, whole numbers wanted.
@@ -350,7 +418,7 @@ SizeField optimize_size_field(const TriMesh& m, const EdgeFrames& fr, const Size
         for (int e : c.edges) {
           const int slot = along_slot(e);
           // In the unshifted logs of the solve; the shift is applied again after.
-          const double now = (slot == 0 ? sf.log_mu : sf.log_eta)[e] - shift;
+          const double now = (slot == 0 ? sf.log_mu : sf.log_eta)[e] - shift * level_response(e, slot);
           // The curl rows stiffen as 1/h^2: the weight is relative to the
           // system's diagonal at the edge's ends.
           const double diag = 0.5 * (normal_free.coeff(edge_col(e, slot, 0), edge_col(e, slot, 0)) +
@@ -383,7 +451,7 @@ SizeField optimize_size_field(const TriMesh& m, const EdgeFrames& fr, const Size
       shift_logs(sf, shift);
       // Whole counts shrink lines more often than they stretch them (k and
       // k + 1 part at their geometric mean), and the sizes round the lines
-      // follow: the chart count grows. Without user sizes, the shift is
+      // follow: the chart count grows. The shift is
       // corrected by the count's excess and the fit made again.
       if (!normalize || round >= opt.spacing_count_rounds) break;
       const double excess = chart_count_ratio(sf);

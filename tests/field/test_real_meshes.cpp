@@ -1,12 +1,14 @@
 // The field stage on the shared real meshes (small ones, refinement off).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
 #include "core/field/features.h"
 #include "core/field/fields.h"
 #include "core/field/tangent_space.h"
+#include "core/mesh/closest_point.h"
 #include "core/mesh/io.h"
 #include "core/mesh/validate.h"
 
@@ -64,6 +66,80 @@ TEST(RealMeshes, CurlDropsOnFandiskAndBunny) {
                 name, r.sizes.curl_before, r.sizes.curl_after, r.sizes.size_term,
                 r.sizes.smooth_term, r.sizes.aniso_term, r.cross.singularities.size());
   }
+}
+
+// Block at a 0.1717 chart size, unrefined: a CAD part whose size field varies
+// by a factor of 6 and sits at its clamp on a tenth of the edges. A small
+// region near the digon of a corner, (3.81, 6.69, -10.0) in input units.
+struct BlockRegion {
+  Surface surface = load("block.off");
+  FieldOptions options;
+  Eigen::Vector3d center;  // unit frame
+  double radius = 0.1;     // unit frame
+  BlockRegion() {
+    options.refine = false;
+    options.target_mu = options.target_eta = 0.1717;
+    center = surface.to_unit.to_unit(Eigen::Vector3d(3.81, 6.69, -10.0));
+  }
+  wavequad::v1::Region region() const {
+    wavequad::v1::Region r;
+    auto* sphere = r.mutable_sphere();
+    const Eigen::Vector3d c = surface.to_unit.to_input(center);
+    sphere->mutable_center()->set_x(c.x());
+    sphere->mutable_center()->set_y(c.y());
+    sphere->mutable_center()->set_z(c.z());
+    sphere->set_radius(surface.to_unit.length_to_input(radius));
+    return r;
+  }
+  FieldResult fields(const wavequad::v1::Constraints& c) {
+    Surface s = surface;
+    StageContext ctx;
+    return compute_fields(s, c, options, ctx);
+  }
+  // Per edge its distance from the centre (the sphere holds the edges it meets).
+  std::vector<double> distances() const {
+    std::vector<double> d;
+    const TriMesh& m = surface.mesh;
+    for (auto e : m.edges()) {
+      auto h = m.halfedge_handle(e, 0);
+      auto a = m.point(m.from_vertex_handle(h)), b = m.point(m.to_vertex_handle(h));
+      const Eigen::Vector3d q = closest_point_on_segment(center, Eigen::Vector3d(a[0], a[1], a[2]),
+                                                         Eigen::Vector3d(b[0], b[1], b[2]));
+      d.push_back((q - center).norm());
+    }
+    return d;
+  }
+};
+
+double percentile(std::vector<double> v, double f) {
+  std::sort(v.begin(), v.end());
+  return v[size_t(f * double(v.size() - 1))];
+}
+
+TEST(RealMeshes, ASmallSizeConstraintLeavesTheSizesFarFromItAsTheyWere) {
+  BlockRegion block;
+  const FieldResult free = block.fields({});
+  wavequad::v1::Constraints c;
+  auto* sz = c.add_sizes();
+  sz->set_size(block.surface.to_unit.length_to_input(0.1));
+  *sz->mutable_region() = block.region();
+  const FieldResult constrained = block.fields(c);
+  // Far from the region: the same chart density (the normalization is not
+  // dropped for user sizes) and the same smallest sizes (the clamp there
+  // still follows the targets, not the region's size).
+  const std::vector<double> d = block.distances();
+  double density_free = 0, density_constrained = 0;
+  std::vector<double> smallest_free, smallest_constrained;
+  for (size_t e = 0; e < d.size(); ++e) {
+    if (d[e] < 3 * block.radius) continue;
+    density_free += std::exp(-free.sizes.log_mu[e] - free.sizes.log_eta[e]);
+    density_constrained += std::exp(-constrained.sizes.log_mu[e] - constrained.sizes.log_eta[e]);
+    smallest_free.push_back(std::min(free.sizes.log_mu[e], free.sizes.log_eta[e]));
+    smallest_constrained.push_back(std::min(constrained.sizes.log_mu[e], constrained.sizes.log_eta[e]));
+  }
+  EXPECT_NEAR(density_constrained / density_free, 1.0, 0.05);
+  EXPECT_NEAR(percentile(smallest_constrained, 0.1), percentile(smallest_free, 0.1), 0.05);
+  EXPECT_NEAR(percentile(smallest_constrained, 0.5), percentile(smallest_free, 0.5), 0.05);
 }
 
 }  // namespace

@@ -1,8 +1,8 @@
 // The chart repair of paper §8 is bounded: block.off at 2000 quads leaves
-// charts that are not 4-sided disks, and repairing them would refine the
-// surface to several times its first round (43K -> 308K vertices and 9 GB in
-// the wave, before). The remesh fails instead, naming the regions, with the
-// surface never past the growth cap.
+// charts that are not 4-sided disks, and a repair that shrinks the sizes
+// there to a fifth refines the surface past its first round's vertices.
+// The remesh fails instead, naming the regions, with the surface never past
+// the growth cap.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -23,18 +23,20 @@ TEST(ChartRepair, RefinementPastTheGrowthCapFailsNamingTheRegions) {
   wavequad::v1::Constraints c;
   c.mutable_targets()->set_quads(2000);
   wavequad::v1::RemeshOptions options;
-  options.set_chart_repair_growth(1.5);
+  options.set_chart_repair_growth(1.0);
+  PipelineOptions pipeline;
+  pipeline.repair_shrink = 0.2;
   StageContext ctx;
   PipelineArtifacts art;
   std::string what;
   try {
-    remesh(input, c, options, ctx, PipelineOptions{}, &art);
+    remesh(input, c, options, ctx, pipeline, &art);
     FAIL() << "block.off at 2000 quads gave valid charts: this test needs another failing case";
   } catch (const NumericalFailure& e) {
     what = e.what();
     EXPECT_NE(what.find("give no valid quad chart"), std::string::npos) << what;
     EXPECT_NE(what.find("would refine the surface past"), std::string::npos) << what;
-    EXPECT_NE(what.find("(1.5 times the first round's, the chart repair growth limit)"), std::string::npos) << what;
+    EXPECT_NE(what.find("(1 times the first round's, the chart repair growth limit)"), std::string::npos) << what;
     EXPECT_NE(what.find("in input units"), std::string::npos) << what;
   }
   // The repair round that stopped at the cap left the failed round's
