@@ -112,6 +112,10 @@ SizeField optimize_size_field(const TriMesh& m, const EdgeFrames& fr, const Size
   auto add_edge = [&](int r, int e, int slot, double c) {
     for (int side = 0; side < 2; ++side) rb.add(r, edge_col(e, slot, side), 0.5 * c);
   };
+  // Slot `slot` of edge e in a vector of the unknowns (the mean of its ends).
+  auto edge_value = [&](const Eigen::VectorXd& v, int e, int slot) {
+    return 0.5 * (v[edge_col(e, slot, 0)] + v[edge_col(e, slot, 1)]);
+  };
 
   // Curl rows (erratum 1 and 2: curl(X/mu) = 0, X with mu and Y with eta).
   std::vector<int> curl_rows;
@@ -235,11 +239,14 @@ SizeField optimize_size_field(const TriMesh& m, const EdgeFrames& fr, const Size
   std::vector<Eigen::Triplet<double>>().swap(rb.trip);
   Eigen::Map<const Eigen::VectorXd> b(rb.rhs.data(), nrows);
   SparseMatrix at = a.transpose();
-  SparseMatrix normal = at * a;
   // Isolated vertices have no rows: pin them.
-  for (auto v : m.vertices())
-    if (m.is_isolated(v))
-      for (int slot = 0; slot < 2; ++slot) normal.coeffRef(col(v.idx(), slot), col(v.idx(), slot)) += 1.0;
+  auto pin_isolated = [&](SparseMatrix& normal_matrix) {
+    for (auto v : m.vertices())
+      if (m.is_isolated(v))
+        for (int slot = 0; slot < 2; ++slot) normal_matrix.coeffRef(col(v.idx(), slot), col(v.idx(), slot)) += 1.0;
+  };
+  SparseMatrix normal = at * a;
+  pin_isolated(normal);
   Eigen::VectorXd atb = at * b;
   // The solution's response to raising the prior's level by 1. The curl,
   // smoothness and anisotropy rows do not see a common shift of all logs,
@@ -258,10 +265,7 @@ SizeField optimize_size_field(const TriMesh& m, const EdgeFrames& fr, const Size
       for (int r : smooth_rows) keep[r] = 1;
       const SparseMatrix at_reference = at * keep.asDiagonal();
       SparseMatrix normal_reference = at_reference * a;
-      for (auto v : m.vertices())
-        if (m.is_isolated(v))
-          for (int slot = 0; slot < 2; ++slot)
-            normal_reference.coeffRef(col(v.idx(), slot), col(v.idx(), slot)) += 1.0;
+      pin_isolated(normal_reference);
       SparseSolver reference_solver;
       reference_solver.factorize(normal_reference, "size field (reference)");
       x_reference = reference_solver.solve(Eigen::VectorXd(at_reference * b));
@@ -292,8 +296,7 @@ SizeField optimize_size_field(const TriMesh& m, const EdgeFrames& fr, const Size
     for (int e = 0; e < ne; ++e) {
       double low = smallest, high = largest;
       if (x_reference.size()) {
-        const double r0 = 0.5 * (x_reference[edge_col(e, 0, 0)] + x_reference[edge_col(e, 0, 1)]);
-        const double r1 = 0.5 * (x_reference[edge_col(e, 1, 0)] + x_reference[edge_col(e, 1, 1)]);
+        const double r0 = edge_value(x_reference, e, 0), r1 = edge_value(x_reference, e, 1);
         low = std::min(r0, r1);
         high = std::max(r0, r1);
       }
@@ -309,15 +312,12 @@ SizeField optimize_size_field(const TriMesh& m, const EdgeFrames& fr, const Size
     out.log_eta.resize(ne);
     for (int e = 0; e < ne; ++e)
       for (int slot = 0; slot < 2; ++slot) {
-        const double val = 0.5 * (sol[edge_col(e, slot, 0)] + sol[edge_col(e, slot, 1)]);
-        (slot == 0 ? out.log_mu : out.log_eta)[e] = clamp_log(e, val);
+        (slot == 0 ? out.log_mu : out.log_eta)[e] = clamp_log(e, edge_value(sol, e, slot));
       }
     return out;
   };
   // An edge slot's log shift per unit of the prior's level.
-  auto level_response = [&](int e, int slot) {
-    return 0.5 * (x_level[edge_col(e, slot, 0)] + x_level[edge_col(e, slot, 1)]);
-  };
+  auto level_response = [&](int e, int slot) { return edge_value(x_level, e, slot); };
   auto shift_logs = [&](SizeField& f, double shift) {
     if (shift == 0) return;
     for (int e = 0; e < ne; ++e) {
@@ -475,7 +475,7 @@ SizeField optimize_size_field(const TriMesh& m, const EdgeFrames& fr, const Size
   for (int r : aniso_rows) sf.aniso_term += res[r] * res[r];
   for (int r : smooth_rows) sf.smooth_term += res[r] * res[r];
   for (const EdgeLogTarget& t : spacing_targets) {
-    const double val = 0.5 * (x[edge_col(t.edge, t.slot, 0)] + x[edge_col(t.edge, t.slot, 1)]);
+    const double val = edge_value(x, t.edge, t.slot);
     sf.size_term += t.weight * (val - t.log_size) * (val - t.log_size);
   }
   return sf;

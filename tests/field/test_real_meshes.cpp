@@ -7,6 +7,7 @@
 
 #include "core/field/features.h"
 #include "core/field/fields.h"
+#include "core/field/geometry.h"
 #include "core/field/tangent_space.h"
 #include "core/mesh/closest_point.h"
 #include "core/mesh/io.h"
@@ -102,9 +103,8 @@ struct BlockRegion {
     const TriMesh& m = surface.mesh;
     for (auto e : m.edges()) {
       auto h = m.halfedge_handle(e, 0);
-      auto a = m.point(m.from_vertex_handle(h)), b = m.point(m.to_vertex_handle(h));
-      const Eigen::Vector3d q = closest_point_on_segment(center, Eigen::Vector3d(a[0], a[1], a[2]),
-                                                         Eigen::Vector3d(b[0], b[1], b[2]));
+      const Eigen::Vector3d q =
+          closest_point_on_segment(center, point(m, m.from_vertex_handle(h)), point(m, m.to_vertex_handle(h)));
       d.push_back((q - center).norm());
     }
     return d;
