@@ -1808,7 +1808,10 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
               passed.first == static_cast<int>(copies[mv].size()) &&
               is_maximum_node(copies[other][0]) != is_maximum_node(copies[mv][0]) && passed.second < best)
             best = passed.second, partner = other;
-        if (partner < 0) continue;
+        if (partner < 0) {
+          ctx.log().debug("msc: flat node at vertex {} kept: no partner along its line", mv);
+          continue;
+        }
         removed.push_back(partner);
       }
       // Apply, then check every region the dropped diagonals bordered.
@@ -1823,15 +1826,18 @@ QuasiDualComplex build_quasi_dual(const Surface& surface, const FieldResult& fie
           }
         }
       trace_segments();
-      bool valid = !dropped.empty();
+      std::string why_kept = dropped.empty() ? "no diagonal to drop" : "";
       const int first_tag = next_region;
       for (const auto& [path, cell] : dropped)
         for (int f : s.edge_faces[path.edges[0]]) {
-          if (f < 0 || region_tag[f] >= first_tag || !valid) continue;
+          if (f < 0 || region_tag[f] >= first_tag || !why_kept.empty()) continue;
           const RegionShape shape = region_shape(region_of(f));
           std::array<std::pair<bool, int>, 4> sides{};
-          valid = shape.reason.empty() && chart_failure(shape, sides).empty();
+          why_kept = shape.reason.empty() ? chart_failure(shape, sides) : shape.reason;
         }
+      const bool valid = why_kept.empty();
+      if (!valid)
+        ctx.log().debug("msc: flat node at vertex {} kept: dissolved, {}", mv, why_kept);
       if (valid) {
         ++(removed.size() == 2 ? line_pairs : inner_nodes);
         for (int r : removed) touched[r] = 1;
