@@ -433,14 +433,16 @@ RemeshOutput remesh(const PolygonSoup& input, const wavequad::v1::Constraints& c
                         : side_counts(surface.mesh, art.param, s, co);
     else
       qopt.counts = uniform_side_counts(surface.mesh, art.param, s, co);
-    int triangles = 0;
-    for (int f : qopt.counts.flat_corner) triangles += f >= 0;
+    int triangles = 0, digons = 0;
+    for (size_t c = 0; c < qopt.counts.flat_corner.size(); ++c)
+      triangles += qopt.counts.flat_corner[c] >= 0, digons += qopt.counts.digon_corners[c][0] >= 0;
     art.quads = extract_quads(surface, art.fields, art.param, qopt, ctx);
     t.figure("quads", art.quads.mesh.n_faces());
     t.figure("vertices", art.quads.mesh.n_vertices());
     t.figure("subdivision", s);
     t.figure("subdivided_layout", subdivided_layout ? 1 : 0);
     t.figure("flat_corner_charts", triangles);
+    t.figure("digon_charts", digons);
     t.figure("smoothing_moves", art.quads.smoothing.moves);
     t.figure("smoothing_refused", art.quads.smoothing.refused);
     t.figure("untangle_moves", art.quads.smoothing.untangle_moves);

@@ -2,8 +2,8 @@
 // (evaluated once, so neighbouring charts share them and the mesh is
 // watertight by construction), (n_u - 1)(n_v - 1) per chart by point
 // location in the chart's parameter triangles; a chart cut at a flat corner
-// (side_counts.h) gets three such blocks in its triangle domain
-// (triangle_map.h).
+// (side_counts.h) gets three such blocks in its triangle domain, a digon two
+// such triangles in its kite (triangle_map.h).
 // OpenMesh's PropertyT<Vec3d>::push_back() value-initializes a VectorT whose
 // default constructor leaves it uninitialized; GCC flags that inside the
 // library's header when add_vertex() inlines it. The value is overwritten.
@@ -154,13 +154,29 @@ QuadResult extract_quads(const Surface& surface, const FieldResult& /*fields*/,
                        std::to_string(qd.edges.size()) + " quasi-dual edges");
   if (counts.flat_corner.empty()) counts.flat_corner.assign(nc, -1);
   if (counts.corner_rows.empty()) counts.corner_rows.assign(nc, 0);
-  if (counts.flat_corner.size() != nc || counts.corner_rows.size() != nc)
+  if (counts.digon_corners.empty()) counts.digon_corners.assign(nc, {-1, -1});
+  if (counts.digon_cut.empty()) counts.digon_cut.assign(nc, {0, 0, 0});
+  if (counts.flat_corner.size() != nc || counts.corner_rows.size() != nc || counts.digon_corners.size() != nc ||
+      counts.digon_cut.size() != nc)
     throw InvalidInput("quads: the flat corners do not match the " + std::to_string(nc) + " charts");
   uint64_t total = 0;
   for (size_t c = 0; c < nc; ++c) {
     const auto& sd = qd.charts[c].sides;
     for (int k = 0; k < 4; ++k)
       if (count[sd[k]] < 1) throw InvalidInput("quads: edge " + std::to_string(sd[k]) + " has no quads");
+    const auto [r0, r1] = counts.digon_corners[c];
+    if (r0 >= 0) {
+      int a = 0, b = 0;
+      if (r0 > 3 || r1 < 0 || r1 > 3 || r0 == r1)
+        throw InvalidInput("quads: digon chart " + std::to_string(c) + " has no two distinct real corners");
+      for (int k = r0; k != r1; k = (k + 1) & 3) a += count[sd[k]];
+      for (int k = r1; k != r0; k = (k + 1) & 3) b += count[sd[k]];
+      for (const auto& t : digon_triangles(a, b, counts.digon_cut[c]))
+        if (t[0] < 1 || t[1] < 1 || t[2] < 1)
+          throw InvalidInput("quads: the cut of digon chart " + std::to_string(c) + " does not fit its sides");
+      total += static_cast<uint64_t>(chart_quads(param, counts, static_cast<int>(c)));
+      continue;
+    }
     const int f = counts.flat_corner[c];
     if (f < 0 && (count[sd[0]] != count[sd[2]] || count[sd[1]] != count[sd[3]]))
       throw InvalidInput("quads: opposite sides of chart " + std::to_string(c) + " have different counts");
@@ -253,12 +269,21 @@ QuadResult extract_quads(const Surface& surface, const FieldResult& /*fields*/,
     const Chart& ch = qd.charts[c];
     const ChartDomain& d = param.domains[c];
     const int flat = counts.flat_corner[c];
-    // A triangle chart is laid out in its own triangle domain, a grid chart
-    // in its rectangle.
+    const std::array<int, 2> digon = counts.digon_corners[c];
+    // A triangle chart is laid out in its own triangle domain, a digon in
+    // its kite, a grid chart in its rectangle.
     std::array<Vec2, 4> corner_at{Vec2(0, 0), Vec2(d.width, 0), Vec2(d.width, d.height), Vec2(0, d.height)};
     std::unique_ptr<ChartLocator> locator;
-    if (flat >= 0) {
-      TriangleChartMap tm = triangle_chart_map(mesh, param, static_cast<int>(c), flat);
+    Vec2 cut_on_a, cut_on_b;
+    if (digon[0] >= 0 || flat >= 0) {
+      OwnDomainMap tm;
+      if (digon[0] >= 0) {
+        DigonChartMap dm = digon_chart_map(mesh, param, static_cast<int>(c), digon, count, counts.digon_cut[c]);
+        tm = std::move(dm.map);
+        cut_on_a = dm.cut_on_a, cut_on_b = dm.cut_on_b;
+      } else {
+        tm = triangle_chart_map(mesh, param, static_cast<int>(c), flat);
+      }
       corner_at = tm.corner;
       locator = std::make_unique<ChartLocator>(std::move(tm.face_uv), std::move(tm.faces));
     }
@@ -329,26 +354,10 @@ QuadResult extract_quads(const Surface& surface, const FieldResult& /*fields*/,
           quad_chart.push_back(static_cast<int>(c));
         }
     };
-    if (flat < 0) {
+    if (flat < 0 && digon[0] < 0) {
       fill_block(corner_at, {side_ids(0), side_ids(1), side_ids(2), side_ids(3)});
       continue;
     }
-    // A triangle a, v, b, x with v flat: blocks A = (a, v, centre, m_xa),
-    // B = (v, b, m_bx, centre), X = (centre, m_bx, x, m_xa), P x Q, R x Q and
-    // R x P quads; m_bx and m_xa are the points Q from b and R from x.
-    const int ka = (flat + 3) & 3, kv = flat, kb = (flat + 1) & 3, kx = (flat + 2) & 3;
-    const std::vector<int> av = side_ids(ka), vb = side_ids(kv), bx = side_ids(kb), xa = side_ids(kx);
-    const int P = static_cast<int>(av.size()) - 1, R = static_cast<int>(vb.size()) - 1, Q = counts.corner_rows[c];
-    const Vec2 da = corner_at[ka], dv = corner_at[kv], db = corner_at[kb], dx = corner_at[kx];
-    const Vec2 dmbx = db + (dx - db) * (double(Q) / (P + Q)), dmxa = dx + (da - dx) * (double(R) / (R + Q));
-    // The centre: the mean of the three points where the cuts meet the
-    // sides, inside the convex domain whatever the counts.
-    const Vec2 dc = (dv + dmbx + dmxa) / 3.0;
-    const int centre = domain_point(dc, -1, -1);
-    const int mbx = bx[Q], mxa = xa[R];
-    const std::vector<int> vc = cut_ids(av[P], dv, centre, dc, Q);
-    const std::vector<int> c_mxa = cut_ids(centre, dc, mxa, dmxa, P);
-    const std::vector<int> c_mbx = cut_ids(centre, dc, mbx, dmbx, R);
     auto reversed = [](std::vector<int> v) {
       std::reverse(v.begin(), v.end());
       return v;
@@ -356,9 +365,65 @@ QuadResult extract_quads(const Surface& surface, const FieldResult& /*fields*/,
     auto part = [](const std::vector<int>& v, int from, int to) {
       return std::vector<int>(v.begin() + from, v.begin() + to + 1);
     };
-    fill_block({da, dv, dc, dmxa}, {av, vc, c_mxa, part(xa, R, R + Q)});
-    fill_block({dv, db, dmbx, dc}, {vb, part(bx, 0, Q), reversed(c_mbx), reversed(vc)});
-    fill_block({dc, dmbx, dx, dmxa}, {c_mbx, part(bx, Q, P + Q), part(xa, 0, R), reversed(c_mxa)});
+    // A triangle a, b, x with sides ab = P + R, bx = P + Q, xa = R + Q
+    // (their points from a, b, x): blocks A = (a, v, centre, m_xa),
+    // B = (v, b, m_bx, centre), X = (centre, m_bx, x, m_xa), P x Q, R x Q and
+    // R x P quads; v, m_bx and m_xa are the points P from a, Q from b and R
+    // from x, v at dv in the domain.
+    auto fill_triangle = [&](const Vec2& da, const Vec2& dv, const Vec2& db, const Vec2& dx,
+                             const std::vector<int>& ab, const std::vector<int>& bx, const std::vector<int>& xa,
+                             int P, int R, int Q) {
+      const Vec2 dmbx = db + (dx - db) * (double(Q) / (P + Q)), dmxa = dx + (da - dx) * (double(R) / (R + Q));
+      // The centre: the mean of the three points where the cuts meet the
+      // sides, inside the convex domain whatever the counts.
+      const Vec2 dc = (dv + dmbx + dmxa) / 3.0;
+      const int centre = domain_point(dc, -1, -1);
+      const int mbx = bx[Q], mxa = xa[R];
+      const std::vector<int> vc = cut_ids(ab[P], dv, centre, dc, Q);
+      const std::vector<int> c_mxa = cut_ids(centre, dc, mxa, dmxa, P);
+      const std::vector<int> c_mbx = cut_ids(centre, dc, mbx, dmbx, R);
+      fill_block({da, dv, dc, dmxa}, {part(ab, 0, P), vc, c_mxa, part(xa, R, R + Q)});
+      fill_block({dv, db, dmbx, dc}, {part(ab, P, P + R), part(bx, 0, Q), reversed(c_mbx), reversed(vc)});
+      fill_block({dc, dmbx, dx, dmxa}, {c_mbx, part(bx, Q, P + Q), part(xa, 0, R), reversed(c_mxa)});
+    };
+    // The points of the sides from corner `from` to corner `to`, in order.
+    auto chain_ids = [&](int from, int to) {
+      std::vector<int> ids{node_point(ch.corners[from])};
+      for (int k = from; k != to; k = (k + 1) & 3) {
+        const std::vector<int> side = side_ids(k);
+        ids.insert(ids.end(), side.begin() + 1, side.end());
+      }
+      return ids;
+    };
+    if (digon[0] >= 0) {
+      // Triangles (r0, a, b) and (a, r1, b), a and b the cut's ends on A and B.
+      const auto [r0, r1] = digon;
+      const std::vector<int> side_a = chain_ids(r0, r1), side_b = chain_ids(r1, r0);
+      const int na = static_cast<int>(side_a.size()) - 1, nb = static_cast<int>(side_b.size()) - 1;
+      const auto [x1, y1, n_cut] = counts.digon_cut[c];
+      const auto tri = digon_triangles(na, nb, counts.digon_cut[c]);
+      const Vec2 du = corner_at[r0], dw = corner_at[r1];
+      const std::vector<int> cut = cut_ids(side_a[x1], cut_on_a, side_b[nb - y1], cut_on_b, n_cut);
+      auto point_on = [](const Vec2& p, const Vec2& q, int t, int n) { return p + (q - p) * (double(t) / n); };
+      {
+        const auto [P, R, Q] = tri[0];
+        fill_triangle(du, point_on(du, cut_on_a, P, x1), cut_on_a, cut_on_b, part(side_a, 0, x1), cut,
+                      part(side_b, nb - y1, nb), P, R, Q);
+      }
+      {
+        const auto [P, R, Q] = tri[1];
+        fill_triangle(cut_on_a, point_on(cut_on_a, dw, P, na - x1), dw, cut_on_b, part(side_a, x1, na),
+                      part(side_b, 0, nb - y1), reversed(cut), P, R, Q);
+      }
+      continue;
+    }
+    // A triangle a, v, b, x with v flat: the triangle a, b, x whose spoke on
+    // ab meets v.
+    const int ka = (flat + 3) & 3, kv = flat, kb = (flat + 1) & 3, kx = (flat + 2) & 3;
+    const std::vector<int> ab = chain_ids(ka, kb), bx = side_ids(kb), xa = side_ids(kx);
+    const int P = static_cast<int>(side_ids(ka).size()) - 1, R = static_cast<int>(ab.size()) - 1 - P;
+    fill_triangle(corner_at[ka], corner_at[kv], corner_at[kb], corner_at[kx], ab, bx, xa, P, R,
+                  counts.corner_rows[c]);
   }
 
   // Refuse a broken result: repeated corners, an edge used twice in one

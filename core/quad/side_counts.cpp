@@ -31,19 +31,24 @@ TriangleSides triangle_sides(const Chart& ch, int f) {
 // The classes of edges tied by opposite sides of the grid charts, and per
 // class the mean of side length / domain extent over its occurrences.
 struct Layout {
-  std::vector<int> flat;  // per chart: the corner cut, or -1
+  std::vector<int> flat;                   // per chart: the corner cut, or -1
+  std::vector<std::array<int, 2>> digon;   // per chart cut as a digon: its real corners, or {-1, -1}
   std::vector<int> class_of_edge;
   std::vector<double> mean_ratio;  // per class
   std::vector<double> weight;      // per class: its (chart, side) occurrences
+  // Per digon: the distance between the middles of A and B over their
+  // lengths' sum, so its cut's count is that share of A's and B's.
+  std::vector<double> digon_cut_share;
 };
 
-Layout layout_of(const ChartParameterization& param, const std::vector<double>& length, std::vector<int> flat) {
+Layout layout_of(const ChartParameterization& param, const std::vector<double>& length, std::vector<int> flat,
+                 std::vector<std::array<int, 2>> digon) {
   const QuasiDualComplex& qd = param.complex;
   const int ne = static_cast<int>(qd.edges.size());
   std::vector<int> parent(ne);
   std::iota(parent.begin(), parent.end(), 0);
   for (size_t c = 0; c < qd.charts.size(); ++c) {
-    if (flat[c] >= 0) continue;
+    if (flat[c] >= 0 || digon[c][0] >= 0) continue;
     for (int k = 0; k < 2; ++k) {
       const int a = find_root(parent, qd.charts[c].sides[k]), b = find_root(parent, qd.charts[c].sides[k + 2]);
       if (a != b) parent[a] = b;
@@ -51,6 +56,7 @@ Layout layout_of(const ChartParameterization& param, const std::vector<double>& 
   }
   Layout out;
   out.flat = std::move(flat);
+  out.digon = std::move(digon);
   out.class_of_edge.assign(ne, -1);
   std::vector<int> class_of_root(ne, -1);
   for (int e = 0; e < ne; ++e) {
@@ -79,17 +85,28 @@ Layout layout_of(const ChartParameterization& param, const std::vector<double>& 
 
 struct Solution {
   std::vector<int> class_count;
-  std::vector<int> corner_rows;    // per chart
-  std::vector<int> failed_charts;  // triangles whose equations gave no Q >= 1
+  std::vector<int> corner_rows;                 // per chart
+  std::vector<std::array<int, 3>> digon_cut;    // per chart
+  std::vector<int> failed_charts;  // cut charts whose equations gave no P, R, Q >= 1
 };
+
+// The sides of a digon with real corners r0, r1: A from r0 to r1, B back.
+void digon_sides(const Chart& ch, const std::array<int, 2>& r, std::vector<int>& a, std::vector<int>& b) {
+  a.clear(), b.clear();
+  for (int k = r[0]; k != r[1]; k = (k + 1) & 3) a.push_back(ch.sides[k]);
+  for (int k = r[1]; k != r[0]; k = (k + 1) & 3) b.push_back(ch.sides[k]);
+}
 
 // Integer counts near the targets: each class on its own is its rounded
 // target; the classes at triangle charts solve x_bx = x_av + Q and
-// x_xa = x_vb + Q per triangle. Their least squares (weights: occurrences;
-// Q's target: half the excess of the opposite sides over the straight one,
-// at least 1) is solved in the nullspace of the equations, eliminated with
-// unit pivots so integer free counts give integer dependent ones; the free
-// ones are rounded, then moved one at a time while that lowers the squares.
+// x_xa = x_vb + Q per triangle, those at a digon its three equations (A and
+// B the sums of its triangles' sides along them, the cut the same in both).
+// Their least squares (weights: occurrences; Q's target: half the excess of
+// the opposite sides over the straight one, a digon's P, R, Q from its cut
+// through the middles of A and B, all at least 1) is solved in the nullspace
+// of the equations, eliminated with unit pivots so integer free counts give
+// integer dependent ones; the free ones are rounded, then moved one at a time
+// while that lowers the squares.
 Solution solve_counts(const ChartParameterization& param, const Layout& layout, const std::vector<double>& target) {
   const auto& charts = param.complex.charts;
   Solution out;
@@ -97,47 +114,77 @@ Solution solve_counts(const ChartParameterization& param, const Layout& layout, 
   for (size_t cl = 0; cl < target.size(); ++cl)
     out.class_count[cl] = std::max(1, static_cast<int>(std::lround(std::min(target[cl], 1e6))));
   out.corner_rows.assign(charts.size(), 0);
+  out.digon_cut.assign(charts.size(), {0, 0, 0});
 
-  std::vector<int> triangles;
+  std::vector<int> cut_charts;
   for (size_t c = 0; c < charts.size(); ++c) {
+    if (layout.digon[c][0] >= 0) {
+      cut_charts.push_back(static_cast<int>(c));
+      continue;
+    }
     if (layout.flat[c] < 0) continue;
     const TriangleSides t = triangle_sides(charts[c], layout.flat[c]);
     const auto& cls = layout.class_of_edge;
     if (cls[t.bx] == cls[t.av] || cls[t.xa] == cls[t.vb])
       out.failed_charts.push_back(static_cast<int>(c));  // Q would be 0
     else
-      triangles.push_back(static_cast<int>(c));
+      cut_charts.push_back(static_cast<int>(c));
   }
-  if (!out.failed_charts.empty() || triangles.empty()) return out;
+  if (!out.failed_charts.empty() || cut_charts.empty()) return out;
 
-  // Variables: the classes at triangles, then one Q per triangle.
+  // Variables: the classes at cut charts, then per triangle its Q, per digon
+  // its triangles' P, R, Q.
   std::vector<int> local(target.size(), -1), classes;
   auto var_of = [&](int edge) {
     const int cl = layout.class_of_edge[edge];
     if (local[cl] < 0) local[cl] = static_cast<int>(classes.size()), classes.push_back(cl);
     return local[cl];
   };
-  std::vector<std::array<int, 4>> tri_vars;  // av, vb, bx, xa
-  for (int c : triangles) {
-    const TriangleSides t = triangle_sides(charts[c], layout.flat[c]);
-    tri_vars.push_back({var_of(t.av), var_of(t.vb), var_of(t.bx), var_of(t.xa)});
-  }
-  const int nk = static_cast<int>(classes.size()), nt = static_cast<int>(triangles.size());
-  const int n = nk + nt, m = 2 * nt;
-  Eigen::VectorXd w(n), z0(n);
+  for (int c : cut_charts)
+    for (int e : charts[c].sides) var_of(e);
+  const int nk = static_cast<int>(classes.size());
+  std::vector<int> first_var;  // per cut chart
+  int n = nk;
+  for (int c : cut_charts) first_var.push_back(n), n += layout.digon[c][0] >= 0 ? 6 : 1;
+  Eigen::VectorXd w = Eigen::VectorXd::Ones(n), z0(n);
   for (int i = 0; i < nk; ++i) w[i] = layout.weight[classes[i]], z0[i] = target[classes[i]];
-  for (int t = 0; t < nt; ++t) {
-    const auto& v = tri_vars[t];
-    w[nk + t] = 1;
-    z0[nk + t] = std::max(1.0, 0.5 * (z0[v[2]] + z0[v[3]] - z0[v[0]] - z0[v[1]]));
+  std::vector<std::vector<long long>> rows;
+  std::vector<int> row_chart;  // per equation row: its cut chart
+  auto add_row = [&](int c, const std::vector<std::pair<int, int>>& terms) {
+    rows.emplace_back(n, 0);
+    for (auto [j, a] : terms) rows.back()[j] += a;
+    row_chart.push_back(c);
+  };
+  std::vector<int> a_sides, b_sides;
+  for (size_t i = 0; i < cut_charts.size(); ++i) {
+    const int c = cut_charts[i], v = first_var[i];
+    if (layout.digon[c][0] < 0) {
+      const TriangleSides t = triangle_sides(charts[c], layout.flat[c]);
+      const int av = var_of(t.av), vb = var_of(t.vb), bx = var_of(t.bx), xa = var_of(t.xa);
+      z0[v] = std::max(1.0, 0.5 * (z0[bx] + z0[xa] - z0[av] - z0[vb]));
+      add_row(c, {{bx, 1}, {av, -1}, {v, -1}});
+      add_row(c, {{xa, 1}, {vb, -1}, {v, -1}});
+      continue;
+    }
+    // P1, R1, Q1, P2, R2, Q2 at v .. v + 5.
+    digon_sides(charts[c], layout.digon[c], a_sides, b_sides);
+    std::vector<std::pair<int, int>> a_row, b_row;
+    double ta = 0, tb = 0;
+    for (int e : a_sides) a_row.push_back({var_of(e), 1}), ta += z0[var_of(e)];
+    for (int e : b_sides) b_row.push_back({var_of(e), 1}), tb += z0[var_of(e)];
+    const double cut = std::max(1.0, layout.digon_cut_share[c] * (ta + tb));
+    const double x1 = 0.5 * ta, y1 = 0.5 * tb, x2 = ta - x1, y2 = tb - y1;
+    const std::array<double, 6> t0{0.5 * (x1 + cut - y1), 0.5 * (x1 + y1 - cut), 0.5 * (cut + y1 - x1),
+                                   0.5 * (x2 + y2 - cut), 0.5 * (x2 + cut - y2), 0.5 * (y2 + cut - x2)};
+    for (int k = 0; k < 6; ++k) z0[v + k] = std::max(1.0, t0[k]);
+    for (int k : {0, 1, 3, 4}) a_row.push_back({v + k, -1});  // A = (P1 + R1) + (P2 + R2)
+    for (int k : {1, 2, 3, 5}) b_row.push_back({v + k, -1});  // B = (R1 + Q1) + (P2 + Q2)
+    add_row(c, a_row);
+    add_row(c, b_row);
+    add_row(c, {{v, 1}, {v + 2, 1}, {v + 4, -1}, {v + 5, -1}});  // the cut: P1 + Q1 = R2 + Q2
   }
-  std::vector<std::vector<long long>> rows(m, std::vector<long long>(n, 0));
+  const int m = static_cast<int>(rows.size());
   std::vector<long long> rhs(m, 0);
-  for (int t = 0; t < nt; ++t) {
-    const auto& v = tri_vars[t];
-    rows[2 * t][v[2]] += 1, rows[2 * t][v[0]] -= 1, rows[2 * t][nk + t] -= 1;
-    rows[2 * t + 1][v[3]] += 1, rows[2 * t + 1][v[1]] -= 1, rows[2 * t + 1][nk + t] -= 1;
-  }
   // Continuous least squares with the bounds z >= 1 held by an active set:
   // the variable lowest below 1 is pinned to 1 (a row z_j = 1) and the rest
   // solved again. z = z0 - W^-1 C^T (C W^-1 C^T)^+ (C z0 - d).
@@ -185,7 +232,7 @@ Solution solve_counts(const ChartParameterization& param, const Layout& layout, 
       if (best < 0 || w[j] < w[best]) best = j;
     }
     if (best < 0) {
-      if (r < m && (nonzero || rhs[r] != 0)) out.failed_charts.push_back(triangles[r / 2]);
+      if (r < m && (nonzero || rhs[r] != 0)) out.failed_charts.push_back(row_chart[r]);
       continue;
     }
     if (rows[r][best] < 0) {
@@ -236,14 +283,25 @@ Solution solve_counts(const ChartParameterization& param, const Layout& layout, 
     z[best_j] += best_step;
     for (const auto& [p, a] : effect[best_j]) z[p] -= a * best_step;
   }
-  for (int t = 0; t < nt; ++t) {
-    bool ok = z[nk + t] >= 1;
-    for (int v : tri_vars[t]) ok = ok && z[v] >= 1;
-    if (!ok) out.failed_charts.push_back(triangles[t]);
+  for (size_t i = 0; i < cut_charts.size(); ++i) {
+    const int c = cut_charts[i], v = first_var[i], nv = layout.digon[c][0] >= 0 ? 6 : 1;
+    bool ok = true;
+    for (int k = 0; k < nv; ++k) ok = ok && z[v + k] >= 1;
+    for (int e : charts[c].sides) ok = ok && z[local[layout.class_of_edge[e]]] >= 1;
+    if (!ok) out.failed_charts.push_back(c);
   }
   if (!out.failed_charts.empty()) return out;
   for (int i = 0; i < nk; ++i) out.class_count[classes[i]] = static_cast<int>(std::min<long long>(z[i], 1000000));
-  for (int t = 0; t < nt; ++t) out.corner_rows[triangles[t]] = static_cast<int>(z[nk + t]);
+  for (size_t i = 0; i < cut_charts.size(); ++i) {
+    const int c = cut_charts[i], v = first_var[i];
+    if (layout.digon[c][0] < 0) {
+      out.corner_rows[c] = static_cast<int>(z[v]);
+      continue;
+    }
+    // x1 = P1 + R1, y1 = R1 + Q1, the cut P1 + Q1.
+    out.digon_cut[c] = {static_cast<int>(z[v] + z[v + 1]), static_cast<int>(z[v + 1] + z[v + 2]),
+                        static_cast<int>(z[v] + z[v + 2])};
+  }
   return out;
 }
 
@@ -251,6 +309,25 @@ std::vector<double> scaled_targets(const Layout& layout, double scale) {
   std::vector<double> t(layout.mean_ratio.size());
   for (size_t cl = 0; cl < t.size(); ++cl) t[cl] = std::min(scale * layout.mean_ratio[cl], 1e6);
   return t;
+}
+
+// The point at `at` (a length) along a digon's sides from corner `from` to
+// corner `to` of chart ch.
+Eigen::Vector3d point_along(const TriMesh& mesh, const QuasiDualComplex& qd, const Chart& ch, int from, int to,
+                            double at) {
+  Eigen::Vector3d last = point(mesh, qd.nodes[ch.corners[from]].vertex);
+  for (int k = from; k != to; k = (k + 1) & 3) {
+    std::vector<int> vs = qd.edges[ch.sides[k]].vertices;
+    if (ch.reversed[k]) std::reverse(vs.begin(), vs.end());
+    for (size_t i = 1; i < vs.size(); ++i) {
+      const Eigen::Vector3d a = point(mesh, vs[i - 1]), b = point(mesh, vs[i]);
+      const double l = (b - a).norm();
+      if (l >= at && l > 0) return a + (at / l) * (b - a);
+      at -= l;
+      last = b;
+    }
+  }
+  return last;
 }
 
 // Which flat-corner charts are cut: all whose equations have a solution;
@@ -276,8 +353,22 @@ class CountProblem {
     length_.resize(qd.edges.size());
     for (size_t e = 0; e < qd.edges.size(); ++e) length_[e] = path_length(mesh, qd.edges[e]);
     flat_ = flat_corners(mesh, param, options.flat_corner_degrees);
+    digon_ = digon_corners(mesh, param, options.flat_corner_degrees);
+    cut_share_.assign(qd.charts.size(), 0.0);
+    for (size_t c = 0; c < qd.charts.size(); ++c) {
+      const auto [r0, r1] = digon_[c];
+      if (r0 < 0) continue;
+      const Chart& ch = qd.charts[c];
+      double la = 0, lb = 0;
+      for (int k = r0; k != r1; k = (k + 1) & 3) la += length_[ch.sides[k]];
+      for (int k = r1; k != r0; k = (k + 1) & 3) lb += length_[ch.sides[k]];
+      if (la + lb > 0)
+        cut_share_[c] = (point_along(mesh, qd, ch, r0, r1, 0.5 * la) - point_along(mesh, qd, ch, r1, r0, 0.5 * lb))
+                            .norm() /
+                        (la + lb);
+    }
     max_deviation_ = options.max_strip_deviation;
-    grid_ = layout_of(param, length_, std::vector<int>(qd.charts.size(), -1));
+    grid_ = layout_of(param, length_, std::vector<int>(qd.charts.size(), -1), no_digons());
   }
 
   // Quads of the grid layout (no chart cut) at per-class counts round(scale
@@ -294,18 +385,21 @@ class CountProblem {
 
   Counted counts(const std::function<std::vector<double>(const Layout&)>& targets, Cuts cuts) const {
     std::vector<int> flat = cuts == Cuts::None ? std::vector<int>(flat_.size(), -1) : flat_;
+    std::vector<std::array<int, 2>> digon = cuts == Cuts::None ? no_digons() : digon_;
     for (;;) {
       Counted out;
-      out.layout = layout_of(param_, length_, flat);
+      out.layout = layout_of(param_, length_, flat, digon);
+      out.layout.digon_cut_share = cut_share_;
       const std::vector<double> target = targets(out.layout);
       out.solution = solve_counts(param_, out.layout, target);
       if (out.solution.failed_charts.empty() && cuts == Cuts::NearTargets)
         out.solution.failed_charts = strayed_cuts(out, target);
       if (out.solution.failed_charts.empty()) {
-        out.counts = counts_of(out.layout, out.solution.class_count, out.solution.corner_rows);
+        out.counts = counts_of(out.layout, out.solution.class_count, out.solution.corner_rows,
+                               out.solution.digon_cut);
         return out;
       }
-      for (int c : out.solution.failed_charts) flat[c] = -1;
+      for (int c : out.solution.failed_charts) flat[c] = -1, digon[c] = {-1, -1};
     }
   }
 
@@ -318,7 +412,7 @@ class CountProblem {
     std::vector<int> strayed;
     const auto& charts = param_.complex.charts;
     for (size_t ch = 0; ch < charts.size(); ++ch) {
-      if (c.layout.flat[ch] < 0) continue;
+      if (c.layout.flat[ch] < 0 && c.layout.digon[ch][0] < 0) continue;
       for (int e : charts[ch].sides) {
         const int cl = c.layout.class_of_edge[e];
         if (std::abs(c.solution.class_count[cl] - target[cl]) > std::max(1.0, max_deviation_ * target[cl])) {
@@ -330,13 +424,15 @@ class CountProblem {
     return strayed;
   }
 
-  SideCounts counts_of(const Layout& layout, const std::vector<int>& class_count,
-                       const std::vector<int>& corner_rows) const {
+  SideCounts counts_of(const Layout& layout, const std::vector<int>& class_count, const std::vector<int>& corner_rows,
+                       const std::vector<std::array<int, 3>>& digon_cut) const {
     SideCounts out;
     out.edge_count.resize(layout.class_of_edge.size());
     for (size_t e = 0; e < layout.class_of_edge.size(); ++e) out.edge_count[e] = class_count[layout.class_of_edge[e]];
     out.flat_corner = layout.flat;
     out.corner_rows = corner_rows;
+    out.digon_corners = layout.digon;
+    out.digon_cut = digon_cut;
     for (size_t c = 0; c < param_.complex.charts.size(); ++c) out.quads += chart_quads(param_, out, int(c));
     return out;
   }
@@ -344,14 +440,24 @@ class CountProblem {
  private:
   const ChartParameterization& param_;
   std::vector<double> length_;
+  std::vector<std::array<int, 2>> no_digons() const {
+    return std::vector<std::array<int, 2>>(param_.complex.charts.size(), {-1, -1});
+  }
   std::vector<int> flat_;
+  std::vector<std::array<int, 2>> digon_;
+  std::vector<double> cut_share_;  // per digon, Layout::digon_cut_share
   double max_deviation_ = 0.5;
   Layout grid_;
 };
 
 }  // namespace
 
-std::vector<int> flat_corners(const TriMesh& mesh, const ChartParameterization& param, double min_degrees) {
+namespace {
+
+// Per chart, which of its corners are at least min_degrees (the chart's
+// triangle angles at the node summed).
+std::vector<std::array<bool, 4>> flat_corner_flags(const TriMesh& mesh, const ChartParameterization& param,
+                                                   double min_degrees) {
   const auto& charts = param.complex.charts;
   std::vector<std::array<double, 4>> angle(charts.size(), {0, 0, 0, 0});
   for (auto f : mesh.faces()) {
@@ -364,19 +470,62 @@ std::vector<int> flat_corners(const TriMesh& mesh, const ChartParameterization& 
     }
   }
   const double limit = min_degrees * kPi / 180.0;
-  std::vector<int> flat(charts.size(), -1);
-  for (size_t c = 0; c < charts.size(); ++c) {
+  std::vector<std::array<bool, 4>> flat(charts.size());
+  for (size_t c = 0; c < charts.size(); ++c)
+    for (int k = 0; k < 4; ++k) flat[c][k] = angle[c][k] >= limit;
+  return flat;
+}
+
+}  // namespace
+
+std::vector<int> flat_corners(const TriMesh& mesh, const ChartParameterization& param, double min_degrees) {
+  const auto flags = flat_corner_flags(mesh, param, min_degrees);
+  std::vector<int> flat(flags.size(), -1);
+  for (size_t c = 0; c < flags.size(); ++c) {
     int found = -1, n = 0;
     for (int k = 0; k < 4; ++k)
-      if (angle[c][k] >= limit) found = k, ++n;
+      if (flags[c][k]) found = k, ++n;
     if (n == 1) flat[c] = found;
   }
   return flat;
 }
 
+std::vector<std::array<int, 2>> digon_corners(const TriMesh& mesh, const ChartParameterization& param,
+                                              double min_degrees) {
+  const auto flags = flat_corner_flags(mesh, param, min_degrees);
+  std::vector<std::array<int, 2>> out(flags.size(), {-1, -1});
+  for (size_t c = 0; c < flags.size(); ++c) {
+    std::vector<int> real;
+    for (int k = 0; k < 4; ++k)
+      if (!flags[c][k]) real.push_back(k);
+    if (real.size() == 2) out[c] = {real[0], real[1]};
+  }
+  return out;
+}
+
+std::array<std::array<int, 3>, 2> digon_triangles(int a_quads, int b_quads, const std::array<int, 3>& cut) {
+  // Sides (P + R, P + Q, R + Q) -> P, R, Q; 0 where the sum is odd.
+  auto split = [](int pr, int pq, int rq) -> std::array<int, 3> {
+    if ((pr + pq + rq) % 2 != 0) return {0, 0, 0};
+    return {(pr + pq - rq) / 2, (pr + rq - pq) / 2, (pq + rq - pr) / 2};
+  };
+  const auto [x1, y1, c] = cut;
+  return {split(x1, c, y1), split(a_quads - x1, b_quads - y1, c)};
+}
+
 int64_t chart_quads(const ChartParameterization& param, const SideCounts& counts, int c) {
   const Chart& ch = param.complex.charts[c];
   const auto& n = counts.edge_count;
+  if (c < static_cast<int>(counts.digon_corners.size()) && counts.digon_corners[c][0] >= 0) {
+    const auto [r0, r1] = counts.digon_corners[c];
+    int a = 0, b = 0;
+    for (int k = r0; k != r1; k = (k + 1) & 3) a += n[ch.sides[k]];
+    for (int k = r1; k != r0; k = (k + 1) & 3) b += n[ch.sides[k]];
+    int64_t quads = 0;
+    for (const auto& [p, r, q] : digon_triangles(a, b, counts.digon_cut[c]))
+      quads += int64_t(p) * q + int64_t(r) * q + int64_t(p) * r;
+    return quads;
+  }
   const int f = c < static_cast<int>(counts.flat_corner.size()) ? counts.flat_corner[c] : -1;
   if (f < 0) return int64_t(n[ch.sides[0]]) * n[ch.sides[1]];
   const TriangleSides t = triangle_sides(ch, f);
@@ -449,7 +598,7 @@ SideCounts fit_side_counts(const TriMesh& mesh, const ChartParameterization& par
   std::vector<char> tied(count.size(), 0);
   std::vector<std::vector<int>> charts_of_class(count.size());
   for (size_t c = 0; c < charts.size(); ++c) {
-    if (layout.flat[c] >= 0) {
+    if (layout.flat[c] >= 0 || layout.digon[c][0] >= 0) {
       for (int e : charts[c].sides) tied[layout.class_of_edge[e]] = 1;
       continue;
     }
@@ -478,7 +627,7 @@ SideCounts fit_side_counts(const TriMesh& mesh, const ChartParameterization& par
     else
       --count[cl];
   }
-  return problem.counts_of(layout, count, base.solution.corner_rows);
+  return problem.counts_of(layout, count, base.solution.corner_rows, base.solution.digon_cut);
 }
 
 SideCounts uniform_side_counts(const TriMesh& mesh, const ChartParameterization& param, int s,

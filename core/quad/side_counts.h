@@ -18,6 +18,18 @@
 // counts of the classes meeting at it solve the two equations with integers
 // (least squares against the classes' targets, then rounded along the
 // equations). A triangle the equations cannot give Q >= 1 stays a grid.
+//
+// A chart with two flat corners is a digon on the surface: two real corners
+// r0, r1 and two sides, A from r0 to r1 and B back, each through a flat
+// corner. Gridded, its flat corners become quad corners of 180 degrees (two
+// digons sharing a side through both make output vertices of valence 2). It
+// is cut into two triangles instead, by a cut from the point x1 quads along
+// A to the point y1 quads back along B (both from r0), each triangle three
+// blocks as above: the digon gets two centres of valence 3, which its two
+// real corners ask for. Each triangle's sides are P + R, P + Q and R + Q;
+// the six P, R, Q >= 1 solve the digon's three equations (A and B their
+// sums, the cut shared) together with the classes'.
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -28,8 +40,8 @@ namespace wq {
 
 struct SideCountOptions {
   // A chart corner whose angle on the surface is at least this is flat; a
-  // chart with exactly one flat corner is cut into three blocks. Over 360:
-  // every chart is a grid.
+  // chart with exactly one flat corner is cut into three blocks, one with
+  // two into two triangles. Over 360: every chart is a grid.
   double flat_corner_degrees = 165;
   // Cuts along a strip add up their corner rows. A strip's count strays
   // when it is more than max_strip_deviation of its target (at least one
@@ -45,12 +57,29 @@ struct SideCounts {
   std::vector<int> edge_count;   // per quasi-dual edge, >= 1
   std::vector<int> flat_corner;  // per chart: the corner cut as a triangle's, or -1
   std::vector<int> corner_rows;  // per chart with a flat corner: Q >= 1; else 0
-  int64_t quads = 0;             // over the charts: n0 * n1, or P Q + R Q + P R
+  // Per chart cut as a digon: its real corners r0, r1 (r1 after r0 CCW);
+  // else {-1, -1}.
+  std::vector<std::array<int, 2>> digon_corners;
+  // Per digon: the quads along A from r0 to the cut (x1), along B from the
+  // cut to r0 (y1), and along the cut.
+  std::vector<std::array<int, 3>> digon_cut;
+  int64_t quads = 0;  // over the charts: n0 * n1, P Q + R Q + P R per triangle
 };
+
+// A digon's two triangles (r0, the cut's end on A, its end on B) and (the
+// cut's end on A, r1, its end on B), each as {P, R, Q}: sides P + R (the
+// first), P + Q (the second) and R + Q (the third). From the counts of A
+// and B and the cut; a P, R or Q below 1 means the cut does not fit.
+std::array<std::array<int, 3>, 2> digon_triangles(int a_quads, int b_quads, const std::array<int, 3>& cut);
 
 // Per chart, the corner whose angle (the chart's triangle angles at the node
 // summed) is at least min_degrees when it is the only one; else -1.
 std::vector<int> flat_corners(const TriMesh& mesh, const ChartParameterization& param, double min_degrees);
+
+// Per chart, its two real corners {r0, r1} when exactly two of its corners
+// are at least min_degrees; else {-1, -1}.
+std::vector<std::array<int, 2>> digon_corners(const TriMesh& mesh, const ChartParameterization& param,
+                                              double min_degrees);
 
 // Quads in chart c under counts.
 int64_t chart_quads(const ChartParameterization& param, const SideCounts& counts, int c);

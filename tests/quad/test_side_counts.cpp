@@ -321,5 +321,146 @@ TEST(SideCounts, ACutThatPushesAStripFarFromItsSizeIsGriddedAgain) {
   }
 }
 
+// The unit disk (full) or its upper half, as rings around the centre: the
+// upper half one chart [u, v1, v2, w] with u = (-1, 0), v1 = (-1/3, 0),
+// v2 = (1/3, 0), w = (1, 0) and side w-u the arc; the full disk adds the
+// lower half [w, v2, v1, u]. Each chart is a digon: real corners u and w
+// (90 degrees), v1 and v2 flat on the diameter.
+HandCase disk_case(bool full) {
+  const int rings = 12, around = full ? 48 : 24;
+  std::vector<Eigen::Vector3d> pts{Eigen::Vector3d::Zero()};
+  const int per_ring = full ? around : around + 1;
+  auto at = [&](int ring, int j) { return ring == 0 ? 0 : 1 + (ring - 1) * per_ring + (j % (full ? around : 1 << 30)); };
+  for (int i = 1; i <= rings; ++i)
+    for (int j = 0; j < per_ring; ++j) {
+      const double r = double(i) / rings, t = (full ? 2 : 1) * M_PI * j / around;
+      pts.emplace_back(r * std::cos(t), r * std::sin(t), 0);
+    }
+  std::vector<std::array<int, 3>> tris;
+  for (int i = 0; i < rings; ++i)
+    for (int j = 0; j < around; ++j) {
+      if (i == 0) {
+        tris.push_back({0, at(1, j), at(1, j + 1)});
+        continue;
+      }
+      tris.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1)});
+      tris.push_back({at(i, j), at(i + 1, j + 1), at(i, j + 1)});
+    }
+  HandCase hc;
+  hc.surface = surface_as_is(mesh_from_triangles(pts, tris));
+  const TriMesh& m = hc.surface.mesh;
+  QuasiDualComplex& qd = hc.complex;
+  const std::array<Eigen::Vector3d, 4> node_at{Eigen::Vector3d(-1, 0, 0), Eigen::Vector3d(-1.0 / 3, 0, 0),
+                                               Eigen::Vector3d(1.0 / 3, 0, 0), Eigen::Vector3d(1, 0, 0)};
+  for (int k = 0; k < 4; ++k) {
+    QuasiDualNode nd;
+    nd.vertex = testing::find_vertex(m, node_at[k]);
+    nd.is_maximum = k % 2 == 0;
+    qd.nodes.push_back(nd);
+  }
+  auto add_edge = [&](int from, int to, std::vector<int> vertices, bool on_boundary) {
+    QuasiDualEdge e;
+    e.from = from, e.to = to, e.vertices = std::move(vertices), e.on_feature = on_boundary;
+    qd.edges.push_back(e);
+  };
+  for (int k = 0; k < 3; ++k) add_edge(k, k + 1, testing::segment_path(m, node_at[k], node_at[k + 1]), !full);
+  auto arc = [&](int from_j, int to_j) {  // ring `rings` from sample from_j to to_j, counter-clockwise
+    std::vector<int> vs;
+    for (int j = from_j; j <= to_j; ++j) vs.push_back(at(rings, j));
+    return vs;
+  };
+  add_edge(3, 0, arc(0, around / (full ? 2 : 1)), true);  // edge 3: w -> u over the top
+  Chart upper;
+  upper.corners = {0, 1, 2, 3};
+  upper.sides = {0, 1, 2, 3};
+  upper.reversed = {false, false, false, false};
+  qd.charts.push_back(upper);
+  if (full) {
+    add_edge(0, 3, arc(around / 2, around), true);  // edge 4: u -> w under the bottom
+    Chart lower;
+    lower.corners = {3, 2, 1, 0};
+    lower.sides = {2, 1, 0, 4};
+    lower.reversed = {true, true, true, false};
+    qd.charts.push_back(lower);
+  }
+  qd.face_chart.assign(m.n_faces(), -1);
+  for (auto f : m.faces()) {
+    double y = 0;
+    for (auto v : m.fv_range(f)) y += m.point(v)[1] / 3.0;
+    const int c = y > 0 ? 0 : 1;
+    qd.charts[c].faces.push_back(f.idx());
+    qd.face_chart[f.idx()] = c;
+  }
+  testing::set_frames(
+      m, hc.fields, [](const Eigen::Vector3d&, const Eigen::Vector3d&) { return Eigen::Vector3d(1, 0, 0); }, 0.25,
+      0.25);
+  return hc;
+}
+
+// Interior vertices of valence 3, and the lowest valence of an interior
+// vertex.
+std::pair<int, int> inner_valences(const QuadMesh& m) {
+  int threes = 0, lowest = 1 << 30;
+  for (auto v : m.vertices()) {
+    if (m.is_boundary(v)) continue;
+    threes += m.valence(v) == 3;
+    lowest = std::min(lowest, static_cast<int>(m.valence(v)));
+  }
+  return {threes, lowest};
+}
+
+TEST(SideCounts, ADigonIsCutIntoTwoTrianglesOfThreeBlocks) {
+  // The half disk as one chart with two flat corners: gridded, its quads at
+  // v1 and v2 have straight corners. Cut into two triangles, it gets two
+  // centres of valence 3 and no corner folds.
+  HandCase hc = disk_case(false);
+  const ChartParameterization p = param_of(hc);
+  EXPECT_EQ(flat_corners(hc.surface.mesh, p, 165), std::vector<int>{-1});
+  ASSERT_EQ(digon_corners(hc.surface.mesh, p, 165), (std::vector<std::array<int, 2>>{{0, 3}}));
+  for (int64_t target : {40, 120}) {
+    const SideCounts c = fit_side_counts(hc.surface.mesh, p, target);
+    ASSERT_EQ(c.digon_corners, (std::vector<std::array<int, 2>>{{0, 3}})) << "target " << target;
+    EXPECT_LE(std::llabs(c.quads - target), target / 10) << "target " << target;
+    const QuadResult r = extract(hc, p, c);
+    EXPECT_EQ(r.mesh.n_faces(), static_cast<size_t>(c.quads));
+    EXPECT_EQ(r.mesh.n_vertices() - r.mesh.n_edges() + r.mesh.n_faces(), 1u);
+    EXPECT_GT(worst_scaled_jacobian(r.mesh), 0.2) << "target " << target;
+    EXPECT_EQ(inner_valences(r.mesh).first, 2) << "target " << target;
+    for (int k : {1, 2})  // two boundary edges and one inside
+      EXPECT_EQ(valence_at(r.mesh, to_eigen(hc.surface.mesh.point(hc.surface.mesh.vertex_handle(
+                                       p.complex.nodes[k].vertex)))),
+                3)
+          << "target " << target << " node " << k;
+  }
+  SideCountOptions grid_only;
+  grid_only.flat_corner_degrees = 400;
+  const SideCounts g = fit_side_counts(hc.surface.mesh, p, 40, grid_only);
+  EXPECT_EQ(g.digon_corners, (std::vector<std::array<int, 2>>{{-1, -1}}));
+  EXPECT_LT(worst_scaled_jacobian(extract(hc, p, g).mesh), 0.05);
+}
+
+TEST(SideCounts, TwoDigonsSharingTheirFlatSideLeaveNoVertexOfValenceTwo) {
+  // The disk as two digons on its diameter (a cap split in two, as at a
+  // bunny's ear tip): gridded, v1 and v2 are inner vertices of valence 2.
+  // Cut, each gets one edge from either side, and the disk four centres.
+  HandCase hc = disk_case(true);
+  const ChartParameterization p = param_of(hc);
+  ASSERT_EQ(digon_corners(hc.surface.mesh, p, 165), (std::vector<std::array<int, 2>>{{0, 3}, {0, 3}}));
+  for (int64_t target : {80, 240}) {
+    const SideCounts c = fit_side_counts(hc.surface.mesh, p, target);
+    ASSERT_EQ(c.digon_corners, (std::vector<std::array<int, 2>>{{0, 3}, {0, 3}})) << "target " << target;
+    EXPECT_LE(std::llabs(c.quads - target), target / 10) << "target " << target;
+    const QuadResult r = extract(hc, p, c);
+    EXPECT_EQ(r.mesh.n_faces(), static_cast<size_t>(c.quads));
+    EXPECT_GT(worst_scaled_jacobian(r.mesh), 0.2) << "target " << target;
+    const auto [threes, lowest] = inner_valences(r.mesh);
+    EXPECT_EQ(threes, 4) << "target " << target;
+    EXPECT_GE(lowest, 3) << "target " << target;
+  }
+  SideCountOptions grid_only;
+  grid_only.flat_corner_degrees = 400;
+  EXPECT_EQ(inner_valences(extract(hc, p, fit_side_counts(hc.surface.mesh, p, 80, grid_only)).mesh).second, 2);
+}
+
 }  // namespace
 }  // namespace wq
