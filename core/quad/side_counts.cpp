@@ -140,8 +140,19 @@ Solution solve_counts(const ChartParameterization& param, const Layout& layout, 
     if (local[cl] < 0) local[cl] = static_cast<int>(classes.size()), classes.push_back(cl);
     return local[cl];
   };
-  for (int c : cut_charts)
-    for (int e : charts[c].sides) var_of(e);
+  // The classes first, in the order of the charts' sides (pivots break
+  // ties by it), then the charts' own variables.
+  std::vector<int> a_sides, b_sides;
+  for (int c : cut_charts) {
+    if (layout.digon[c][0] >= 0) {
+      digon_sides(charts[c], layout.digon[c], a_sides, b_sides);
+      for (int e : a_sides) var_of(e);
+      for (int e : b_sides) var_of(e);
+      continue;
+    }
+    const TriangleSides t = triangle_sides(charts[c], layout.flat[c]);
+    for (int e : {t.av, t.vb, t.bx, t.xa}) var_of(e);
+  }
   const int nk = static_cast<int>(classes.size());
   std::vector<int> first_var;  // per cut chart
   int n = nk;
@@ -155,7 +166,6 @@ Solution solve_counts(const ChartParameterization& param, const Layout& layout, 
     for (auto [j, a] : terms) rows.back()[j] += a;
     row_chart.push_back(c);
   };
-  std::vector<int> a_sides, b_sides;
   for (size_t i = 0; i < cut_charts.size(); ++i) {
     const int c = cut_charts[i], v = first_var[i];
     if (layout.digon[c][0] < 0) {
