@@ -132,16 +132,15 @@ Solution solve_counts(const ChartParameterization& param, const Layout& layout, 
   }
   if (!out.failed_charts.empty() || cut_charts.empty()) return out;
 
-  // Variables: the classes at cut charts, then per triangle its Q, per digon
-  // its triangles' P, R, Q.
+  // Variables: the classes at cut charts (registered in the order of the
+  // charts' sides: pivots break ties by it), then per triangle its Q, per
+  // digon its triangles' P, R, Q.
   std::vector<int> local(target.size(), -1), classes;
   auto var_of = [&](int edge) {
     const int cl = layout.class_of_edge[edge];
     if (local[cl] < 0) local[cl] = static_cast<int>(classes.size()), classes.push_back(cl);
     return local[cl];
   };
-  // The classes first, in the order of the charts' sides (pivots break
-  // ties by it), then the charts' own variables.
   std::vector<int> a_sides, b_sides;
   for (int c : cut_charts) {
     if (layout.digon[c][0] >= 0) {
