@@ -341,9 +341,6 @@ Eigen::Vector3d point_along(const TriMesh& mesh, const QuasiDualComplex& qd, con
 
 // Which flat-corner charts are cut: all whose equations have a solution;
 // of those, only the ones at which no strip strays far from its target; none.
-// A chart whose flat corner is a node only it and one other chart share (or
-// only it, on an open boundary) stays cut in each: gridded there, the node is
-// an output vertex of valence 2 whose quad corners are straight.
 enum class Cuts { All, NearTargets, None };
 
 // Counts from per-class targets; a triangle whose equations fail is gridded
@@ -379,18 +376,6 @@ class CountProblem {
                             .norm() /
                         (la + lb);
     }
-    // Charts per node, and which nodes are on an open boundary.
-    std::vector<int> charts_at(qd.nodes.size(), 0);
-    for (const Chart& ch : qd.charts)
-      for (int n : ch.corners) ++charts_at[n];
-    keep_cut_.assign(qd.charts.size(), 0);
-    for (size_t c = 0; c < qd.charts.size(); ++c)
-      for (int k = 0; k < 4; ++k) {
-        const bool flat = flat_[c] == k || (digon_[c][0] >= 0 && k != digon_[c][0] && k != digon_[c][1]);
-        const int n = qd.charts[c].corners[k];
-        const bool open = mesh.is_boundary(mesh.vertex_handle(qd.nodes[n].vertex));
-        if (flat && charts_at[n] <= (open ? 1 : 2)) keep_cut_[c] = 1;
-      }
     max_deviation_ = options.max_strip_deviation;
     grid_ = layout_of(param, length_, std::vector<int>(qd.charts.size(), -1), no_digons());
   }
@@ -408,11 +393,8 @@ class CountProblem {
   }
 
   Counted counts(const std::function<std::vector<double>(const Layout&)>& targets, Cuts cuts) const {
-    std::vector<int> flat = flat_;
-    std::vector<std::array<int, 2>> digon = digon_;
-    if (cuts == Cuts::None)
-      for (size_t c = 0; c < flat.size(); ++c)
-        if (!keep_cut_[c]) flat[c] = -1, digon[c] = {-1, -1};
+    std::vector<int> flat = cuts == Cuts::None ? std::vector<int>(flat_.size(), -1) : flat_;
+    std::vector<std::array<int, 2>> digon = cuts == Cuts::None ? no_digons() : digon_;
     for (;;) {
       Counted out;
       out.layout = layout_of(param_, length_, flat, digon);
@@ -439,7 +421,7 @@ class CountProblem {
     std::vector<int> strayed;
     const auto& charts = param_.complex.charts;
     for (size_t ch = 0; ch < charts.size(); ++ch) {
-      if ((c.layout.flat[ch] < 0 && c.layout.digon[ch][0] < 0) || keep_cut_[ch]) continue;
+      if (c.layout.flat[ch] < 0 && c.layout.digon[ch][0] < 0) continue;
       for (int e : charts[ch].sides) {
         const int cl = c.layout.class_of_edge[e];
         if (std::abs(c.solution.class_count[cl] - target[cl]) > std::max(1.0, max_deviation_ * target[cl])) {
@@ -473,7 +455,6 @@ class CountProblem {
   std::vector<int> flat_;
   std::vector<std::array<int, 2>> digon_;
   std::vector<double> cut_share_;  // per digon, Layout::digon_cut_share
-  std::vector<uint8_t> keep_cut_;  // per chart: cut unless its equations fail (Cuts)
   double max_deviation_ = 0.5;
   Layout grid_;
 };

@@ -287,17 +287,10 @@ TEST(SideCounts, TwoTrianglesSharingTheirFlatCornerMakeItRegular) {
     EXPECT_GT(worst_scaled_jacobian(r.mesh), 0.3) << "target " << target;
     EXPECT_EQ(valence_at(r.mesh, v), 4) << "target " << target;
   }
-  // At 20 the cut charts give 16 quads at best, 20 % off. Gridded, they
-  // would land on 20 with the centre an output vertex of valence 2 and two
-  // straight corners; they stay cut.
+  // At 20 the cut charts give 16 quads at best, 20 % off: the fit grids them.
   const SideCounts c = fit_side_counts(hc.surface.mesh, p, 20);
-  EXPECT_EQ(c.flat_corner, (std::vector<int>{3, 1}));
-  EXPECT_EQ(valence_at(extract(hc, p, c).mesh, v), 4);
-  SideCountOptions grid_only;
-  grid_only.flat_corner_degrees = 400;
-  const SideCounts g = fit_side_counts(hc.surface.mesh, p, 20, grid_only);
-  EXPECT_LE(std::llabs(g.quads - 20), 2);
-  EXPECT_EQ(valence_at(extract(hc, p, g).mesh, v), 2);
+  EXPECT_EQ(c.flat_corner, (std::vector<int>{-1, -1}));
+  EXPECT_LE(std::llabs(c.quads - 20), 2);
 }
 
 TEST(SideCounts, ACutThatPushesAStripFarFromItsSizeIsGriddedAgain) {
