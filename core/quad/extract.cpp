@@ -166,11 +166,9 @@ QuadResult extract_quads(const Surface& surface, const FieldResult& /*fields*/,
       if (count[sd[k]] < 1) throw InvalidInput("quads: edge " + std::to_string(sd[k]) + " has no quads");
     const auto [r0, r1] = counts.digon_corners[c];
     if (r0 >= 0) {
-      int a = 0, b = 0;
       if (r0 > 3 || r1 < 0 || r1 > 3 || r0 == r1)
         throw InvalidInput("quads: digon chart " + std::to_string(c) + " has no two distinct real corners");
-      for (int k = r0; k != r1; k = (k + 1) & 3) a += count[sd[k]];
-      for (int k = r1; k != r0; k = (k + 1) & 3) b += count[sd[k]];
+      const auto [a, b] = digon_side_sums(qd.charts[c], counts.digon_corners[c], count);
       for (const auto& t : digon_triangles(a, b, counts.digon_cut[c]))
         if (t[0] < 1 || t[1] < 1 || t[2] < 1)
           throw InvalidInput("quads: the cut of digon chart " + std::to_string(c) + " does not fit its sides");

@@ -368,9 +368,7 @@ class CountProblem {
       const auto [r0, r1] = digon_[c];
       if (r0 < 0) continue;
       const Chart& ch = qd.charts[c];
-      double la = 0, lb = 0;
-      for (int k = r0; k != r1; k = (k + 1) & 3) la += length_[ch.sides[k]];
-      for (int k = r1; k != r0; k = (k + 1) & 3) lb += length_[ch.sides[k]];
+      const auto [la, lb] = digon_side_sums(ch, digon_[c], length_);
       if (la + lb > 0)
         cut_share_[c] = (point_along(mesh, qd, ch, r0, r1, 0.5 * la) - point_along(mesh, qd, ch, r1, r0, 0.5 * lb))
                             .norm() /
@@ -526,10 +524,7 @@ int64_t chart_quads(const ChartParameterization& param, const SideCounts& counts
   const Chart& ch = param.complex.charts[c];
   const auto& n = counts.edge_count;
   if (c < static_cast<int>(counts.digon_corners.size()) && counts.digon_corners[c][0] >= 0) {
-    const auto [r0, r1] = counts.digon_corners[c];
-    int a = 0, b = 0;
-    for (int k = r0; k != r1; k = (k + 1) & 3) a += n[ch.sides[k]];
-    for (int k = r1; k != r0; k = (k + 1) & 3) b += n[ch.sides[k]];
+    const auto [a, b] = digon_side_sums(ch, counts.digon_corners[c], n);
     int64_t quads = 0;
     for (const auto& [p, r, q] : digon_triangles(a, b, counts.digon_cut[c]))
       quads += int64_t(p) * q + int64_t(r) * q + int64_t(p) * r;

@@ -76,6 +76,16 @@ std::array<std::array<int, 3>, 2> digon_triangles(int a_quads, int b_quads, cons
 // summed) is at least min_degrees when it is the only one; else -1.
 std::vector<int> flat_corners(const TriMesh& mesh, const ChartParameterization& param, double min_degrees);
 
+// A digon's per-edge values (quads, lengths) summed over A (r0 to r1) and B.
+template <class T>
+std::array<T, 2> digon_side_sums(const Chart& ch, const std::array<int, 2>& real_corners,
+                                 const std::vector<T>& per_edge) {
+  std::array<T, 2> sums{};
+  for (int k = real_corners[0]; k != real_corners[1]; k = (k + 1) & 3) sums[0] += per_edge[ch.sides[k]];
+  for (int k = real_corners[1]; k != real_corners[0]; k = (k + 1) & 3) sums[1] += per_edge[ch.sides[k]];
+  return sums;
+}
+
 // Per chart, its two real corners {r0, r1} when exactly two of its corners
 // are at least min_degrees; else {-1, -1}.
 std::vector<std::array<int, 2>> digon_corners(const TriMesh& mesh, const ChartParameterization& param,
